@@ -9,12 +9,14 @@ operation: a turbulent wind (mean 7.7 m/s, region 2) of turbulence intensity 0.1
 +/- 3 % sine of the rotor speed (period 20 s) and a -3 % -> +3 % ramp over the record (SCADA-like
 CSV profiles at constant input torque). Sun crack 0.17 and 0.45 on each, and ten healthy records
 (the sine and the ramp twice each with other noise seeds, then winds of seeds 1, 2, ... alternating
-TI 0.2 and 0.1; a wind that drives the rotor above rated speed, where region 2 ends, is skipped). White noise at ``--snr`` dB on
-the channel. Each record is diagnosed with its generator tachometer (60 pulses/rev; or without,
-``--no-tacho``: the angle tracked from the mesh line) against the sun grid the diagnosis
-chooses: steady state at the record's mean speed for a model channel, following the record's
-speed in time for an accelerometer (``geardiag.diagnose.run.FOLLOW_SPEED``), judging the sun
-only (every gear's grid would cost 9x the cases).
+TI 0.2 and 0.1; a wind that drives the rotor above rated speed, where region 2 ends, is
+skipped). White noise at ``--snr`` dB on the channel. Each record is diagnosed with its
+generator tachometer (60 pulses/rev; ``--tacho`` rotor: the rotor's once per revolution;
+generator+rotor: the generator's, its origin from the rotor's mark, as a housing accelerometer
+needs; or without, ``--no-tacho``: the angle tracked from the mesh line) against the sun grid the diagnosis chooses: steady state at the record's
+mean speed for a model channel, following the record's speed in time for an accelerometer
+(``geardiag.diagnose.run.FOLLOW_SPEED``, its cases read at their own tachometer's angle),
+judging the sun only (every gear's grid would cost 9x the cases).
 
 Printed: one row per record (operation, true severity, the speed's variation over the record,
 the domain, verdict, estimate and 95 % interval; or "not judged" with the diagnosis's reason),
@@ -84,9 +86,10 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--quantity", default="contact_force:sun-planet_1")
     ap.add_argument("--no-tacho", action="store_true")
-    ap.add_argument("--tacho", default="generator", choices=("generator", "rotor"),
-                    help="the tachometer used: generator (60 pulses/rev) or rotor (1 pulse/rev, at the rotor's zero: "
-                         "the windowed averages of a housing accelerometer need the carrier's absolute angle)")
+    ap.add_argument("--tacho", default="generator", choices=("generator", "rotor", "generator+rotor"),
+                    help="the tachometer used: generator (60 pulses/rev), rotor (1 pulse/rev, at the rotor's zero: "
+                         "the windowed averages of a housing accelerometer need the carrier's absolute angle), or "
+                         "generator+rotor (the generator's angle, its origin from the rotor's mark)")
     ap.add_argument("--cache", default=None)
     ap.add_argument("--swing", type=float, default=0.03, help="the sine's and the ramp's relative amplitude")
     ap.add_argument("--only", default=None, help="operations, comma separated: wind0.1, wind0.2, sine, ramp")
@@ -101,7 +104,7 @@ def main() -> None:
 
     folder = Path(tempfile.mkdtemp(prefix="varspeed-diag-"))
     cache = Path(args.cache) if args.cache else folder / "grid"
-    rows, errors, alarms, unjudged = [], [], 0, 0
+    rows, errors, alarms, unjudged, healthy_unjudged = [], [], 0, 0, 0
     print(f"{'operation':9} {'true':>5} {'var %':>6} {'domain':6} {'verdict':28} {'estimate':>8}  interval   "
           f"[sim s, diag s]", flush=True)
     healthy = 0
@@ -121,8 +124,10 @@ def main() -> None:
         clean = dataset_channel(ds, args.quantity)
         signal = Signal(add_noise(clean.samples, args.snr, np.random.default_rng(seed)), clean.sample_rate,
                         clean.name, clean.unit, start=clean.start)
-        ppr = 60 if args.tacho == "generator" else 1
-        tacho = None if args.no_tacho else Tacho(dataset_channel(ds, f"tacho:{args.tacho}"), args.tacho, ppr)
+        shaft, _, phase = args.tacho.partition("+")
+        tacho = None if args.no_tacho else Tacho(dataset_channel(ds, f"tacho:{shaft}"), shaft,
+                                                 60 if shaft == "generator" else 1,
+                                                 dataset_channel(ds, "tacho:rotor") if phase else None)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
@@ -131,6 +136,7 @@ def main() -> None:
         except SignalError as exc:  # e.g. the model says the sun's fault barely changes this signal
             print(f"{kind:9} {level:5.2f} not judged: {exc.expected}"[:200], flush=True)
             unjudged += 1
+            healthy_unjudged += not level
             continue
         t2 = time.perf_counter()
         low, high = d.severity_interval
@@ -149,7 +155,7 @@ def main() -> None:
         return
     print(f"cracked records: {right}/{len(rows)} right with the truth in the interval; mean absolute severity "
           f"error {np.mean(errors):.4f} (max {np.max(errors):.4f})")
-    print(f"healthy records: {alarms} false alarm(s) of {healthy}")
+    print(f"healthy records: {alarms} false alarm(s) of {healthy - healthy_unjudged} judged ({healthy} in all)")
 
 
 if __name__ == "__main__":

@@ -38,13 +38,13 @@ from geardiag.analysis.order import angular_resample, demodulated_angle, pulse_t
 from geardiag.analysis.speed import estimate_rotor_speed
 from geardiag.errors import SignalError
 from geardiag.frequencies import characteristic_frequencies
-from geardiag.io.signals import FORMATS, Signal, read_signal
+from geardiag.io.signals import FORMATS, Signal, dataset_channel, read_signal
 from geardiag.params import Drivetrain
 
-__all__ = ["TRACKING_BAND", "MAX_TRACKING_BAND", "TRACKING_ORDERS", "Tacho", "read_tacho", "Conditioned",
-           "tacho_rotor_angle", "tracked_rotor_angle", "follow_mesh_line", "confirm_tracked", "mesh_coherence",
-           "band_clipped", "angle_speed_range", "angle_speed", "speed_samples", "to_angle_domain",
-           "channels_in_angle_domain", "condition"]
+__all__ = ["TRACKING_BAND", "MAX_TRACKING_BAND", "TRACKING_ORDERS", "Tacho", "parse_tacho_spec", "read_tacho",
+           "Conditioned", "tacho_rotor_angle", "tracked_rotor_angle", "follow_mesh_line", "confirm_tracked",
+           "mesh_coherence", "band_clipped", "angle_speed_range", "angle_speed", "speed_samples", "to_angle_domain",
+           "channels_in_angle_domain", "RING_MAX_VARIATION", "check_ring_reading", "condition"]
 
 TRACKING_BAND = 0.02
 """Half width of the band around a tracked mesh line, relative to its frequency (holds a 2 % speed change);
@@ -61,11 +61,17 @@ and 0.0054 rad, kumar-roy-2022 sun-planet_1 force at 10 dB.)"""
 
 @dataclass(frozen=True, slots=True)
 class Tacho:
-    """A tachometer record: its pulse train ``signal``, on ``shaft`` [a shaft of the drivetrain], ``pulses_per_rev``."""
+    """A tachometer record: its pulse train ``signal``, on ``shaft`` [a shaft of the drivetrain], ``pulses_per_rev``.
+
+    ``phase``: the pulse train of a once-per-revolution mark on the rotor, for a tachometer on
+    another shaft (or with more pulses): the fine tachometer gives the angle's course, the mark
+    its origin (:func:`tacho_rotor_angle`), which a ring accelerometer's windowed averages need.
+    """
 
     signal: Signal
     shaft: str
     pulses_per_rev: int = 1
+    phase: Signal | None = None
 
     def __post_init__(self):
         ppr = self.pulses_per_rev
@@ -75,7 +81,27 @@ class Tacho:
     @property
     def label(self) -> str:
         """How the angle was found, for the reasons of a result."""
-        return f"tachometer {self.signal.name} on {self.shaft}, {self.pulses_per_rev} pulse(s)/rev"
+        phase = "" if self.phase is None else f", its origin from the rotor's once-per-revolution {self.phase.name}"
+        return f"tachometer {self.signal.name} on {self.shaft}, {self.pulses_per_rev} pulse(s)/rev{phase}"
+
+    @property
+    def knows_origin(self) -> bool:
+        """Whether the angle's origin is the rotor's mark: a once-per-revolution rotor tachometer, or a phase mark."""
+        return self.phase is not None or (self.shaft == "rotor" and self.pulses_per_rev == 1)
+
+    @property
+    def spec(self) -> str:
+        """The tachometer as the model grid reads its own (:func:`geardiag.features.summarise`): SHAFT/PPR[+rotor]."""
+        return f"{self.shaft}/{self.pulses_per_rev}" + ("+rotor" if self.phase is not None else "")
+
+
+def parse_tacho_spec(spec: str) -> tuple[str, int, bool]:
+    """(shaft, pulses per revolution, whether the rotor's mark gives the origin) of a :attr:`Tacho.spec`."""
+    shaft, _, rest = str(spec).partition("/")
+    ppr, _, phase = rest.partition("+")
+    if not shaft or not ppr.isdigit() or phase not in ("", "rotor"):
+        raise SignalError("tacho", spec, "must read SHAFT/PULSES_PER_REV, optionally +rotor (e.g. generator/60+rotor)")
+    return shaft, int(ppr), bool(phase)
 
 
 def read_tacho(path, channel: str, *, shaft: str | None = None, pulses_per_rev: int | None = None,
@@ -161,7 +187,9 @@ def tacho_rotor_angle(signal: Signal, tacho: Tacho, drivetrain: Drivetrain) -> n
     """The rotor angle [rev] at each sample of ``signal`` from ``tacho`` (NaN outside its first and last pulse).
 
     The tachometer may have its own sample rate and start; its pulse times are taken on
-    the signal's time axis. Pulse 0 is rotor angle 0.
+    the signal's time axis. Pulse 0 is rotor angle 0; with the rotor's once-per-revolution
+    mark (``tacho.phase``) the angle is offset instead so that the marks fall at whole
+    revolutions (the circular mean of the angle at the marks), the carrier's origin kept.
     """
     ratio = _rotor_ratio(drivetrain, tacho.shaft)
     pulses = pulse_times(tacho.signal.samples, tacho.signal.sample_rate) + (tacho.signal.start - signal.start)
@@ -175,7 +203,18 @@ def tacho_rotor_angle(signal: Signal, tacho: Tacho, drivetrain: Drivetrain) -> n
                           f"do not overlap the record ({signal.start:.6g}-{signal.start + signal.duration:.6g} s)")
     shaft = shaft_angle(signal.samples.size, signal.sample_rate, tacho_times=pulses,
                         pulses_per_rev=int(tacho.pulses_per_rev))
-    return shaft / abs(ratio)  # a pickup counts marks, not the direction they pass in
+    angle = shaft / abs(ratio)  # a pickup counts marks, not the direction they pass in
+    if tacho.phase is None:
+        return angle
+    marks = pulse_times(tacho.phase.samples, tacho.phase.sample_rate) + (tacho.phase.start - signal.start)
+    at = np.interp(marks, np.arange(angle.size) / signal.sample_rate, angle, left=math.nan, right=math.nan)
+    at = at[np.isfinite(at)]
+    if at.size < 1:
+        raise SignalError(f"{tacho.phase.name}", f"{marks.size} marks",
+                          f"none within the pulses of {tacho.signal.name}: the rotor's mark must pass during the "
+                          "record")
+    offset = -math.atan2(np.mean(np.sin(2 * math.pi * at)), np.mean(np.cos(2 * math.pi * at))) / (2 * math.pi)
+    return angle + offset  # the marks at whole revolutions (their circular mean)
 
 
 def tracked_rotor_angle(signal: Signal, drivetrain: Drivetrain, rotor_hz: float, track: float,
@@ -390,22 +429,35 @@ def to_angle_domain(signal: Signal, angle: np.ndarray, rotor_hz: float) -> Signa
     return Signal(y, per_rev * rotor_hz, signal.name, signal.unit, signal.source, first / rotor_hz)
 
 
-def channels_in_angle_domain(ds, signals: dict, rates: dict) -> tuple[dict, dict, dict, float]:
+def channels_in_angle_domain(ds, signals: dict, rates: dict, tacho: str | None = None,
+                             drivetrain: Drivetrain | None = None) -> tuple[dict, dict, dict, float]:
     """A simulation's ``signals`` (name -> (samples, channels)) at constant rotor angle, at the mean rotor speed.
 
     ``ds`` is a :func:`geardiag.pipeline.simulate` result at varying speed: its ``rotor_angle``
     [rev] (the profile's rigid rotation) on ``time``, interpolated onto ``sensor_time`` for
     ``acceleration``. Each channel is resampled by :func:`to_angle_domain`, as a record by its
-    tachometer. ``rates``: each signal's sample rate [Hz]. Returns the signals, their sample
-    rates [Hz] and starts [s] at the mean speed, and the mean rotor speed [Hz].
+    tachometer. ``tacho`` (a :attr:`Tacho.spec`, SHAFT/PPR[+rotor], with ``drivetrain``): the
+    angle from the simulation's own tachometer ``tacho:SHAFT`` instead (its origin from
+    ``tacho:rotor`` with ``+rotor``), as the record it is compared with was read: the angle then
+    carries what the record's carries (the shaft's torsional deflection, the spline between
+    pulses). ``rates``: each signal's sample rate [Hz]. Returns the signals, their sample rates
+    [Hz] and starts [s] at the mean speed, and the mean rotor speed [Hz].
     """
     time = np.asarray(ds["time"].values, dtype=float)
     theta = np.asarray(ds["rotor_angle"].values, dtype=float)
     rotor = float((theta[-1] - theta[0]) / (time[-1] - time[0]))
+    reference = None
+    if tacho is not None:
+        shaft, ppr, phase = parse_tacho_spec(tacho)
+        reference = Tacho(dataset_channel(ds, f"tacho:{shaft}"), shaft, ppr,
+                          dataset_channel(ds, "tacho:rotor") if phase else None)
     out, out_rates, starts = {}, {}, {}
     for name, values in signals.items():
         t = np.asarray(ds["sensor_time"].values if name == "acceleration" else time, dtype=float)
-        angle = np.interp(t, time, theta, left=math.nan, right=math.nan)
+        if reference is None:
+            angle = np.interp(t, time, theta, left=math.nan, right=math.nan)
+        else:
+            angle = tacho_rotor_angle(Signal(values[:, 0], rates[name], name, start=float(t[0])), reference, drivetrain)
         columns = [to_angle_domain(Signal(values[:, k], rates[name], name, start=float(t[0])), angle, rotor)
                    for k in range(values.shape[1])]
         out[name] = np.column_stack([c.samples for c in columns])
@@ -413,21 +465,52 @@ def channels_in_angle_domain(ds, signals: dict, rates: dict) -> tuple[dict, dict
     return out, out_rates, starts, rotor
 
 
+RING_MAX_VARIATION = 0.08
+"""The most a record's speed may vary, (max - min) / mean, for a ring accelerometer's windowed averages to be judged
+in the order domain. Measured (docs/operating.md, 10 dB, a fine tachometer with the rotor's mark): the +/- 3 % sine
+and ramp (5.7-6.0 %) read right with no false alarm; turbulent winds (14.8-45 %) did not: the model grid swept as
+the record was is not monotone in the crack there, and a healthy wind of 14.9 % was called cracked (0.49)."""
+
+
+def check_ring_reading(conditioned: Conditioned, quantity: str, knows_origin: bool) -> None:
+    """SignalError unless a ring accelerometer ``quantity``'s windowed averages may be read off ``conditioned``.
+
+    In the order domain they need the rotor angle's origin (which planet is under the sensor:
+    ``knows_origin``, :attr:`Tacho.knows_origin`) and a speed that varies by at most
+    RING_MAX_VARIATION. Said before any grid is simulated.
+    """
+    if conditioned.domain != "order":
+        return
+    if not knows_origin:
+        raise SignalError("tacho", conditioned.source, f"gives no origin of the rotor angle, which {quantity}'s "
+                          "windowed averages need at a varying speed (which planet is under the sensor): add the "
+                          "rotor's once-per-revolution mark (--phase-tacho, Tacho(phase=...)) or use that mark alone")
+    if conditioned.variation > RING_MAX_VARIATION:
+        raise SignalError("record", f"speed varying {100 * conditioned.variation:.3g} %",
+                          f"is beyond the {100 * RING_MAX_VARIATION:g} % up to which {quantity}'s windowed averages "
+                          "are judged at a varying speed (docs/operating.md: a turbulent wind gave a false alarm "
+                          "there); diagnose a steadier stretch of the record, or a model channel")
+
+
 def condition(signal: Signal, drivetrain: Drivetrain, *, resolution_hz: float, top_hz: float,
               tacho: Tacho | None = None, rotor_hz: float | None = None, tracked: np.ndarray | None = None,
-              tracked_source: str = "") -> Conditioned:
+              tracked_source: str = "", rotor_angle: np.ndarray | None = None) -> Conditioned:
     """The record the spectrum is read from (module docstring).
 
     ``resolution_hz`` and ``top_hz``: the finest line spacing the diagnosis resolves and its
     highest line, at the nominal speed; their ratio is the variation threshold
     (:func:`geardiag.analysis.order.order_domain_threshold`, a ratio of frequencies, so the
-    same at any speed). ``tacho``: the preferred speed reference; ``rotor_hz``: a given
-    constant speed (time domain); ``tracked``: a rotor angle [rev] at each sample found from
-    the signal (``tracked_source`` says how). With none of them the record stays as it is.
+    same at any speed). ``tacho``: the preferred speed reference; ``rotor_angle``: the rotor
+    angle [rev] at each sample, known (an encoder's, or a simulation's), read as a
+    tachometer's; ``rotor_hz``: a given constant speed (time domain); ``tracked``: a rotor
+    angle [rev] at each sample found from the signal (``tracked_source`` says how). With none
+    of them the record stays as it is.
     """
     threshold = resolution_hz / top_hz
     if tacho is not None:
         angle, source = tacho_rotor_angle(signal, tacho, drivetrain), tacho.label
+    elif rotor_angle is not None:
+        angle, source = np.asarray(rotor_angle, dtype=float), "the rotor angle given with the record"
     elif rotor_hz is not None:
         return Conditioned(signal, float(rotor_hz), "time", math.nan, threshold, "given constant rotor speed")
     elif tracked is not None:
@@ -441,7 +524,8 @@ def condition(signal: Signal, drivetrain: Drivetrain, *, resolution_hz: float, t
         raise SignalError(f"{signal.name}: rotor angle", source, "does not increase throughout the record")
     mean, low, high = angle_speed_range(angle, signal.sample_rate)
     variation = (high - low) / mean
-    if variation <= threshold:  # a tachometer's mean speed is kept; a tracked one leaves the caller's estimate
-        return Conditioned(signal, mean if tacho is not None else None, "time", variation, threshold, source)
+    if variation <= threshold:  # a measured angle's mean speed is kept; a tracked one leaves the caller's estimate
+        measured = tacho is not None or rotor_angle is not None
+        return Conditioned(signal, mean if measured else None, "time", variation, threshold, source)
     return Conditioned(to_angle_domain(signal, angle, mean), mean, "order", variation, threshold, source,
                        (min(low / mean, 1.0), max(high / mean, 1.0)), speed_samples(angle, signal.sample_rate))

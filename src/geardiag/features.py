@@ -362,7 +362,6 @@ def mesh_levels(reading: CombReading, drivetrain: Drivetrain, rotor_hz: float) -
     return out
 
 
-
 # -- the catalogue of other lines -------------------------------------------------------
 
 def natural_frequencies(case: Case) -> np.ndarray:
@@ -418,7 +417,7 @@ def add_noise(x, snr_db: float, rng: np.random.Generator) -> np.ndarray:
 
 
 def summarise(ds: xr.Dataset, case: Case, noise_snr_db: float | None = None, rng: np.random.Generator | None = None,
-              time_series: bool = False) -> xr.Dataset:
+              time_series: bool = False, tacho: str | None = None) -> xr.Dataset:
     """Compact dataset of one simulated case (module docstring).
 
     Parameters
@@ -433,6 +432,8 @@ def summarise(ds: xr.Dataset, case: Case, noise_snr_db: float | None = None, rng
         Source of the noise; required with ``noise_snr_db``.
     time_series : bool
         Keep the (noisy) ``contact_force`` and ``velocity`` time series.
+    tacho : str, optional
+        Read a varying-speed case at its own tachometer's angle (:attr:`geardiag.condition.Tacho.spec`).
 
     Returns
     -------
@@ -478,7 +479,7 @@ def summarise(ds: xr.Dataset, case: Case, noise_snr_db: float | None = None, rng
     starts = {name: float(ds["sensor_time"].values[0] if name == "acceleration" else time[0]) for name in signals}
     domain = "time"
     if "rotor_angle" in ds:  # a varying speed: read at constant rotor angle, as the diagnosis reads such a record
-        analysed, resampled, starts, rotor = channels_in_angle_domain(ds, signals, rates)
+        analysed, resampled, starts, rotor = channels_in_angle_domain(ds, signals, rates, tacho, drivetrain)
         rates, domain = rates | resampled, "order"
         fs = next((resampled[n] for n in ("contact_force", "velocity") if n in resampled), fs)
     duration = next((analysed[n].shape[0] for n in ("contact_force", "velocity") if n in analysed), time.size) / fs

@@ -291,7 +291,7 @@ def _simulate_task(case: Case, options: dict[str, Any]) -> xr.Dataset:
     ds = simulate(case)
     rng = np.random.default_rng([options.get("seed", 0), int(options["key"][:12], 16)])
     return summarise(ds, case, noise_snr_db=options.get("noise_snr_db"), rng=rng,
-                     time_series=options.get("time_series", False))
+                     time_series=options.get("time_series", False), tacho=options.get("tacho"))
 
 
 def _timeseries_task(case: Case, options: dict[str, Any]) -> xr.Dataset:

@@ -144,3 +144,28 @@ def test_a_ring_accelerometer_without_a_speed_reference_is_not_searched_for_a_sw
     with pytest.raises(SignalError, match="rotor speed.*give the rotor speed"):
         D.diagnose(Signal(noise, 10_000.0, "acceleration:housing", "m/s^2"), case, "acceleration:housing",
                    gears=("sun",))
+
+
+def test_a_grid_read_at_the_records_tachometer_keeps_that_tachometer():
+    """grid_cases(tacho=...): each case records the tachometers the record was read with, replacing one of
+    another pulse count on the same shaft and adding the rotor's mark for "+rotor"."""
+    from geardiag.params import Tachometer
+
+    case = load_case("kumar-roy-2022")
+    own = [s for s in case.sensors if isinstance(s, Tachometer)]
+    assert {(s.shaft, s.pulses_per_rev) for s in own} == {("rotor", 1), ("generator", 60)}
+    cases = D.grid_cases(case, 0.3, (0.0, 0.2), gear_combs(case.drivetrain)[:1], record_s=1.0, sensors=True,
+                         tacho="generator/60+rotor")
+    for c in cases:
+        assert "tacho" in c.simulation.keep
+        assert {(s.shaft, s.pulses_per_rev) for s in c.sensors if isinstance(s, Tachometer)} == {("rotor", 1),
+                                                                                                ("generator", 60)}
+    other = D.grid_cases(case, 0.3, (0.0,), gear_combs(case.drivetrain)[:1], record_s=1.0, sensors=True,
+                         tacho="gear2/12")[0]
+    assert {(s.shaft, s.pulses_per_rev) for s in other.sensors if isinstance(s, Tachometer)} == {
+        ("rotor", 1), ("generator", 60), ("gear2", 12)}
+    thinner = D.grid_cases(case, 0.3, (0.0,), gear_combs(case.drivetrain)[:1], record_s=1.0, sensors=True,
+                           tacho="generator/30+rotor")[0]
+    assert {(s.shaft, s.pulses_per_rev) for s in thinner.sensors if isinstance(s, Tachometer)} == {
+        ("rotor", 1), ("generator", 30)}
+    assert "tacho" not in D.grid_cases(case, 0.3, (0.0,), record_s=1.0, sensors=True)[0].simulation.keep

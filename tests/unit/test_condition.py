@@ -236,11 +236,13 @@ def test_only_an_accelerometer_grid_follows_a_varying_records_speed(tmp_path, mo
     """
     from geardiag.diagnose import run as R
 
-    signal, _, tacho = record(duration=62.0, kind="ramp", amplitude=0.03)
+    signal, rev, tacho = record(duration=62.0, kind="ramp", amplitude=0.03)
+    if follows:  # its windowed averages need the carrier's origin: the rotor's once-per-revolution mark
+        tacho = Tacho(tacho.signal, "generator", 60, phase=Signal(pulse_train(2 * np.pi * rev, 1), FS, "tacho:rotor"))
     seen = {}
 
     def caught(cases, **options):
-        seen["cases"] = cases
+        seen["cases"], seen["tacho"] = cases, options.get("tacho")
         raise SignalError("grid", "caught", "nothing simulated")
 
     monkeypatch.setattr(R, "run_grid", caught)
@@ -254,8 +256,10 @@ def test_only_an_accelerometer_grid_follows_a_varying_records_speed(tmp_path, mo
         (path,) = profiles
         assert path.startswith(str(tmp_path / "grid" / "profiles"))
         assert cases[0].simulation.duration == pytest.approx(2.0 + signal.duration, abs=2 / ROTOR / 60 + 1e-9)
+        assert seen["tacho"] == "generator/60+rotor" and "tacho" in cases[0].simulation.keep  # read as the record
     else:
         assert profiles == {None} and {c.operating.rotor_speed for c in cases} == {0.3}
+        assert seen["tacho"] is None
 
 
 def test_the_tracking_band_holds_a_gust_far_above_the_mean_speed():
@@ -328,3 +332,79 @@ def test_a_tracked_speed_is_right_or_refused_never_silently_wrong(seed):
         assert e.field == "rotor speed" and "\n" not in str(e)
         return
     assert speed.rotor_hz == pytest.approx(_mean_speed(signal, rev), rel=5e-3)
+
+
+def test_a_fine_tachometer_takes_its_origin_from_the_rotors_once_per_revolution_mark():
+    """The generator's 60 pulses/rev give the angle's course, its pulse 0 no origin: offset by a generator mark
+    count that no one knows, the carrier is placed wrong. With the rotor's mark the angle is the rotor's own."""
+    signal, rev, tacho = record(duration=30.0, kind="sine", amplitude=0.05)
+    start = 2.37  # the record starts somewhere in the run: the rotor is not at a whole revolution
+    t0 = int(start * FS)
+    rev, signal = rev[t0:], Signal(signal.samples[t0:], FS, signal.name, signal.unit)
+    gen = Tacho(Signal(tacho.signal.samples[t0:], FS, "tacho:generator", "V"), "generator", 60)
+    alone = tacho_rotor_angle(signal, gen, CASE.drivetrain)
+    ok = np.isfinite(alone)
+    assert abs(np.mean(alone[ok] - rev[ok]) - round(np.mean(alone[ok] - rev[ok]))) > 0.01  # origin lost
+    mark = Signal(pulse_train(2 * np.pi * rev, 1), FS, "tacho:rotor", "V")
+    fine = Tacho(gen.signal, "generator", 60, phase=mark)
+    angle = tacho_rotor_angle(signal, fine, CASE.drivetrain)
+    offset = np.mean(angle[ok] - rev[ok])
+    assert abs(offset - round(offset)) < 1e-5  # [rev]: the rotor's own origin, to the spline's error
+    assert angle_error(angle, rev) < 2e-4  # [rad]: edges timed to a sample, 2 pi 0.3 / (FS sqrt 12) = 1.4e-4 RMS
+    assert fine.knows_origin and not gen.knows_origin and Tacho(mark, "rotor", 1).knows_origin
+    assert fine.spec == "generator/60+rotor" and "once-per-revolution tacho:rotor" in fine.label
+    late = Signal(mark.samples, FS, "tacho:rotor", "V", start=1e4)
+    with pytest.raises(SignalError, match="the rotor's mark must pass during the record"):
+        tacho_rotor_angle(signal, Tacho(gen.signal, "generator", 60, phase=late), CASE.drivetrain)
+
+
+def test_a_ring_accelerometer_at_a_varying_speed_needs_the_angles_origin(tmp_path):
+    """Its windowed averages place each planet under the sensor by the carrier's angle: a tachometer on the
+    generator alone does not give it, and the diagnosis says so before any grid is simulated; so it does for a
+    speed that varies beyond RING_MAX_VARIATION, where a turbulent wind gave a false alarm."""
+    from geardiag.diagnose import diagnose
+
+    signal, rev, tacho = record(duration=30.0, kind="sine", amplitude=0.05)
+    housing = Signal(signal.samples, FS, "acceleration:housing", "m/s^2")
+    with pytest.raises(SignalError, match="gives no origin of the rotor angle") as err:
+        diagnose(housing, CASE, "acceleration:housing", tacho=tacho, gears=("sun",), cache=tmp_path)
+    assert err.value.field == "tacho"
+    marked = Tacho(tacho.signal, "generator", 60, phase=Signal(pulse_train(2 * np.pi * rev, 1), FS, "tacho:rotor"))
+    with pytest.raises(SignalError, match="beyond the 8 %") as err:  # +/- 5 %: about 10 % over the record
+        diagnose(housing, CASE, "acceleration:housing", tacho=marked, gears=("sun",), cache=tmp_path)
+    assert err.value.field == "record" and err.value.value.startswith("speed varying 9.8")  # 30 s of a 20 s sine
+    assert not any(tmp_path.iterdir())  # nothing simulated
+    result = CliRunner().invoke(app, ["diagnose", str(tmp_path / "x.nc"), "--phase-tacho", "tacho:rotor"])
+    assert result.exit_code == 2 and "--phase-tacho = tacho:rotor: is the origin of --tacho's angle" in result.output
+
+
+def test_a_simulation_is_read_at_its_own_tachometers_angle_when_the_record_was():
+    """channels_in_angle_domain(tacho=...): the grid reads its cases as the record was read. A signal locked to
+    the generator's deflected angle is a clean order when read by the generator's tachometer, smeared when read
+    at the profile's rigid rotation."""
+    import xarray as xr
+
+    from geardiag.condition import channels_in_angle_domain
+
+    fs, duration, order = 4000.0, 20.0, 40.0
+    t = np.arange(int(duration * fs)) / fs
+    rigid = rotor_rev(t, "sine", 0.05)
+    actual = rigid + 6e-3 * np.sin(2 * np.pi * 1.3 * t)  # [rev]: a slow torsional deflection, index 1.5 rad at order 40
+    x = np.cos(2 * np.pi * order * actual)
+    tachos = np.stack([pulse_train(2 * np.pi * actual, 1), pulse_train(2 * np.pi * actual * SHAFT["generator"], 60)],
+                      axis=1)
+    ds = xr.Dataset({"rotor_angle": ("time", rigid), "acceleration": (("sensor_time", "sensor"), x[:, None]),
+                     "tacho": (("sensor_time", "tacho_shaft"), tachos)},
+                    coords={"time": ("time", t, {"units": "s"}),
+                            "sensor_time": ("sensor_time", t, {"units": "s", "axis": "T"}),
+                            "sensor": ["housing"], "tacho_shaft": ["rotor", "generator"],
+                            "pulses_per_rev": ("tacho_shaft", [1, 60])})
+    peaks = {}
+    for tacho in (None, "generator/60+rotor"):
+        out, rates, _, rotor = channels_in_angle_domain(ds, {"acceleration": x[:, None]}, {"acceleration": fs}, tacho,
+                                                        CASE.drivetrain)
+        spec = amplitude_spectrum(out["acceleration"][:, 0], rates["acceleration"])
+        near = np.abs(spec.frequency - order * rotor) < 0.5
+        peaks[tacho] = float(spec.amplitude[near].max())
+    assert peaks["generator/60+rotor"] > 0.95  # the order, whole
+    assert peaks[None] < 0.6  # smeared by the deflection the rigid rotation does not carry

@@ -252,3 +252,23 @@ def test_order_domain_threshold_and_what_a_swept_line_loses():
         _, amp = S.interpolate_peak(orders, int(np.argmax(orders.amplitude)))
         assert -20 * np.log10(amp) < 0.1  # in orders the line keeps its amplitude
     assert loss[1] < 0.5 and loss[3] > 1.5 and loss[10] > 6.0  # measured 0.25, 2.0, 7.0 dB
+
+
+def test_an_angle_that_all_but_stalls_is_refused_before_the_resampled_record_is_allocated():
+    """A zero-phase low-pass of a tachometer angle left one step of 1.6e-13 rev at its end (found in a probe):
+    fs / slowest speed then asked for 1e14 samples per revolution, about 1000 TiB. Now one clear error."""
+    fs = 1000.0
+    theta = np.arange(4000) * 0.001  # 1 rev/s
+    theta[-1] = theta[-2] + 1.6e-13
+    x = np.sin(2 * np.pi * 5 * theta)
+    per_rev = math.ceil(fs / (np.min(np.diff(theta)) * fs))
+    with pytest.raises(SignalError, match="more than 16 times as many") as err:
+        O.angular_resample(x, theta, per_rev)
+    assert err.value.field == "angle"
+    # a run-up from a tenth of the mean speed still resamples: 10x the samples, under the limit
+    t = np.arange(20000) / fs
+    speed = 0.1 + 1.8 * t / t[-1]  # 0.1 -> 1.9 rev/s, mean 1
+    ramp = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) / fs)])
+    per_rev = math.ceil(fs / (np.min(np.diff(ramp)) * fs))
+    y = O.angular_resample(np.sin(2 * np.pi * 3 * ramp), ramp, per_rev)
+    assert 9 * t.size < y.size < O.MAX_RESAMPLE_GROWTH * t.size

@@ -238,3 +238,17 @@ def test_a_variable_speed_run_is_summarised_at_constant_rotor_angle(sweeps):
     assert mesh == pytest.approx(float(want.mesh_amplitude.sel(channel=channel).values[0]), rel=0.1)
     in_hz = summarise(ds.drop_vars("rotor_angle"), swept)  # the same record read in Hz at the nominal speed
     assert float(in_hz.mesh_amplitude.sel(channel=channel).values[0]) < 0.5 * mesh
+
+
+def test_a_profile_run_whose_duration_is_no_whole_number_of_steps_runs(rig, tmp_path):
+    """round(duration / dt) steps may end up to half a step past the duration the clock was built for (a grid case
+    as long as its record, 61.9977... s, was refused: "clock must cover the integrated time")."""
+    dt = rig.simulation.dt
+    duration = 0.06 + 0.6 * dt  # rounds up: 0.4 of a step past the duration
+    assert round(duration / dt) * dt > duration
+    case = dataclasses.replace(rig, sensors=(), simulation=dataclasses.replace(rig.simulation, duration=duration,
+                                                                               keep=("contact_force",)))
+    ds = pipeline.simulate(with_profile(case, constant_profile(S1, case.operating.input_torque, duration), tmp_path))
+    assert np.all(np.isfinite(ds.contact_force.values))
+    with pytest.raises(ParameterError, match="shorter than the simulated duration"):  # a short profile still is not
+        pipeline.simulate(with_profile(case, constant_profile(S1, case.operating.input_torque, 0.05), tmp_path))

@@ -195,7 +195,9 @@ def select_lines(
     of its order at a 23 % speed swing, onto two of the reference sun comb's lines); or
     (b) the model says it is uninformative: at the grid level nearest REFERENCE_LEVEL its
     model amplitude is below CONTRAST times the healthy model's (a line the healthy
-    drivetrain also has), or what the crack adds to it, sqrt(A_ref^2 - A_0^2), is below
+    drivetrain also has), or what the crack adds to it, sqrt(A_ref^2 - A_0^2) (the least of
+    that at the reference level and every deeper one: what a deeper crack does not keep is
+    not the fault's), is below
     RELATIVE_STRENGTH times the most the crack adds to any line left by (a) and (c) that
     passes the contrast test (it would only add noise). ``model_ratio`` is the model's line amplitude over
     its mesh amplitude, shape (levels, comb index - 1). With ``measured`` and
@@ -224,7 +226,11 @@ def select_lines(
     healthy = int(np.argmin(levels))
     ref = int(np.argmin(np.abs(levels - REFERENCE_LEVEL) + (levels == levels[healthy]) * 1e9))
     spans = np.array([ln.swept(speed_range) for ln in nonfault]).reshape(-1, 2)
-    added = np.sqrt(np.maximum(ratio[ref] ** 2 - ratio[healthy] ** 2, 0.0))  # what the crack adds to each line
+    # what the crack adds to each line: at the reference level, as far as every deeper level of the grid keeps it
+    # (a line that one case raises and the deeper cracks do not is no fault line: one grid case of a swept record
+    # raised the top orders of a housing accelerometer's averages by a third, the cases at 0.15 and 0.35 did not)
+    deeper = levels >= levels[ref]
+    added = np.min(np.sqrt(np.maximum(ratio[deeper] ** 2 - ratio[healthy] ** 2, 0.0)), axis=0)
     reasons: dict[int, str] = {}
     for ln in lines:  # (a) and (c): the signal cannot show this line as the crack's
         i = ln.harmonic - 1

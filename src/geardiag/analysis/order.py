@@ -303,6 +303,11 @@ def order_domain_threshold(resolution_hz: float, highest_hz: float) -> float:
     return dr / top
 
 
+MAX_RESAMPLE_GROWTH = 16
+"""The most samples :func:`angular_resample` makes per sample of its record: a run-up from 1/16 of the mean
+speed resamples; a record that stops (or an angle that stalls) is refused instead of allocating without bound."""
+
+
 def _samples_per_rev(fs: float, theta: np.ndarray, samples_per_rev: int | None) -> int:
     ok = np.isfinite(theta)
     slowest = float(np.min(np.diff(theta[ok]))) * fs  # [rev/s]
@@ -328,6 +333,10 @@ def angular_resample(x, angle, samples_per_rev: int) -> np.ndarray:
     (:func:`shaft_angle`, same length, increasing; NaN where unknown) is interpolated by a
     cubic spline at theta_k = theta_0 + k / samples_per_rev, theta_0 the first whole
     revolution in the record, so resampled signals of one shaft share their phase.
+
+    Refused before anything is allocated: a resampled record more than MAX_RESAMPLE_GROWTH
+    times as long as ``x`` (``samples_per_rev`` set by a speed far below the mean, or an
+    angle that all but stalls at one sample).
     """
     x = checked_samples(x, "x")
     theta = np.asarray(angle, dtype=float)
@@ -342,6 +351,11 @@ def angular_resample(x, angle, samples_per_rev: int) -> np.ndarray:
     if count < 2:
         raise SignalError("record", f"{theta[-1] - theta[0]:.3g} rev",
                           "covers no whole revolution of the shaft; record longer")
+    if count > MAX_RESAMPLE_GROWTH * max(x.size, 1):
+        raise SignalError("angle", f"{samples_per_rev} samples/rev over {theta[-1] - start:.4g} rev",
+                          f"would resample {x.size} samples into {count:.3g}, more than {MAX_RESAMPLE_GROWTH} times "
+                          "as many: the shaft turns far slower somewhere than on average (a stop, or an angle that "
+                          "stalls); analyse the part of the record where it turns at speed")
     grid = start + np.arange(count) / samples_per_rev
     return scipy.interpolate.CubicSpline(theta, x)(grid)
 

@@ -92,6 +92,10 @@ def diagnose(
                         "order domain when the speed varies.")] = None,
     tacho_shaft: TachoShaftOption = None,
     tacho_ppr: TachoPprOption = None,
+    phase_tacho: Annotated[Optional[str], typer.Option(
+        "--phase-tacho", help="The rotor's once-per-revolution mark of the same file (tacho:rotor in a geardiag "
+                              "NetCDF): the origin of --tacho's angle, which a ring accelerometer's windowed averages "
+                              "need at a varying speed when --tacho is on another shaft.")] = None,
     quantity: Annotated[Optional[str], typer.Option(
         "--quantity", help="What the signal measures: contact_force:MESH, velocity:DOF (speed:DOF) or "
                            "acceleration:SENSOR (an accelerometer of the config's [[sensors]]); default: from a "
@@ -118,8 +122,13 @@ def diagnose(
     check_tacho(tacho, tacho_shaft, tacho_ppr)
     if tacho is not None and rotor_hz is not None:
         fail(f"--rotor-hz = {rotor_hz}: give a constant rotor speed or --tacho {tacho}, not both")
+    if phase_tacho is not None and tacho is None:
+        fail(f"--phase-tacho = {phase_tacho}: is the origin of --tacho's angle; give --tacho CHANNEL too")
     speed_reference = {"tacho": tacho, "tacho_shaft": tacho_shaft, "tacho_ppr": tacho_ppr}
     if baseline is not None:
+        if phase_tacho is not None:
+            fail(f"--phase-tacho = {phase_tacho}: is for the model-based diagnosis; the baseline compares spectra, "
+                 "which need no origin")
         from geardiag.cli.baseline import run_baseline
 
         return run_baseline(signal_path, baseline, config, channel, quantity, fs, rotor_hz, as_json, **speed_reference)
@@ -145,7 +154,8 @@ def diagnose(
                       TimeElapsedColumn(), console=err, transient=True) as bar:
             job = bar.add_task("model grid (cases)", total=None)
             result = dg.diagnose_file(signal_path, channel, case=case, quantity=quantity, fs=fs, rotor_hz=rotor_hz,
-                                      **speed_reference, levels=grid_levels, gears=judged, kind=kind, cache=cache,
+                                      **speed_reference, phase_tacho=phase_tacho, levels=grid_levels, gears=judged,
+                                      kind=kind, cache=cache,
                                       workers=workers,
                                       progress=lambda done, total: bar.update(job, completed=done, total=total))
     except (SignalError, ParameterError) as exc:

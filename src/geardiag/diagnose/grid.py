@@ -33,12 +33,13 @@ import xarray as xr
 
 from geardiag import sweep
 from geardiag.channels import Quantity
+from geardiag.condition import parse_tacho_spec
 from geardiag.errors import SignalError
 from geardiag.features import FEATURES_VERSION, GearComb, comb_of
 from geardiag.io import store
 from geardiag.io.profile import write_profile
 from geardiag.operating import OperatingProfile
-from geardiag.params import Case, Damping, OperatingPoint
+from geardiag.params import Case, Damping, OperatingPoint, Tachometer
 
 __all__ = ["DEFAULT_LEVELS", "GRID_DISCARD_S", "GRID_MIN_RECORD_S", "grid_speed", "steady_record", "grid_cases",
            "default_cache", "record_profile", "record_operation",
@@ -71,7 +72,8 @@ def steady_record(combs: Sequence[GearComb], rotor_hz: float) -> float:
 
 def grid_cases(case: Case, rotor_hz: float, levels: Sequence[float] = DEFAULT_LEVELS,
                combs: Sequence[GearComb] = (), kind: str = "crack", record_s: float | None = None, *,
-               like_record: bool = False, sensors: bool = False, operating: OperatingPoint | None = None) -> list[Case]:
+               like_record: bool = False, sensors: bool = False, operating: OperatingPoint | None = None,
+               tacho: str | None = None) -> list[Case]:
     """The cases of the model reference grid for ``case`` at ``rotor_hz``: the healthy one, then each gear's.
 
     Each is ``case`` at the rotor speed rounded to 3 significant digits, without its faults
@@ -90,12 +92,20 @@ def grid_cases(case: Case, rotor_hz: float, levels: Sequence[float] = DEFAULT_LE
     own speed in time (:func:`record_operation`), so the model sweeps the drivetrain's and the
     housing's resonances, fixed in Hz, as the record did; each case then lasts its discard
     plus ``record_s``. Default: the constant speed ``rotor_hz``.
+
+    ``tacho``: the tachometer the record was read with (:attr:`geardiag.condition.Tacho.spec`),
+    which a grid following the record's speed reads its own cases with (:func:`run_grid`):
+    each case keeps its tachometers, and gets that one (and the rotor's once-per-revolution
+    mark with ``+rotor``) if the case has none like it.
     """
     from geardiag.features import gear_combs  # noqa: PLC0415 (the default only)
 
     combs = tuple(combs) or gear_combs(case.drivetrain)[:1]
     speed = grid_speed(rotor_hz)
     keep = ("velocity", "contact_force", "acceleration") if sensors else ("velocity", "contact_force")
+    if tacho is not None:
+        keep += ("tacho",)
+        case = replace(case, sensors=_with_tachometers(case.sensors, tacho))
     if like_record:
         sim = replace(case.simulation, keep=keep)
         if operating is not None and record_s is not None:
@@ -114,6 +124,22 @@ def grid_cases(case: Case, rotor_hz: float, levels: Sequence[float] = DEFAULT_LE
                 cases.append(replace(healthy, faults=(replace(own, severity=float(level)) if own is not None
                                                       else _fault(comb.gear, kind, float(level)),)))
     return cases
+
+
+def _with_tachometers(sensors: tuple, spec: str) -> tuple:
+    """``sensors`` with the tachometers ``spec`` (SHAFT/PPR[+rotor]) names, where none sits there with that count."""
+    shaft, ppr, phase = parse_tacho_spec(spec)
+    wanted = [(shaft, ppr)] + ([("rotor", 1)] if phase else [])
+    have = {(s.shaft, s.pulses_per_rev) for s in sensors if isinstance(s, Tachometer)}
+    taken = {s.shaft for s in sensors if isinstance(s, Tachometer)}
+    for shaft_, ppr_ in wanted:
+        if (shaft_, ppr_) in have:
+            continue
+        if shaft_ in taken:  # one tachometer per shaft: the record's replaces the case's
+            sensors = tuple(s for s in sensors if not (isinstance(s, Tachometer) and s.shaft == shaft_))
+        sensors += (Tachometer(shaft=shaft_, pulses_per_rev=ppr_),)
+        taken.add(shaft_)
+    return sensors
 
 
 def _fault(gear: str, kind: str, severity: float):
@@ -169,17 +195,18 @@ def default_cache() -> Path:
 
 
 def run_grid(cases: Sequence[Case], *, cache: str | Path | None = None, workers: int | None = None, client=None,
-             progress: Callable[[int, int], None] | None = None) -> list[xr.Dataset]:
+             progress: Callable[[int, int], None] | None = None, tacho: str | None = None) -> list[xr.Dataset]:
     """Features (:func:`geardiag.features.summarise`) of the grid ``cases``, simulated or cached.
 
     Runs through :func:`geardiag.sweep.run_cases` (Dask; each case cached in
     ``cache/cases`` under a hash of the case and the features' version, so a second
     diagnosis at the same operating point simulates nothing); ``cache`` defaults to
-    :func:`default_cache`.
+    :func:`default_cache`. ``tacho``: a varying-speed case is read at its own tachometer's angle
+    (:func:`geardiag.features.summarise`), part of the cache key.
     """
     cache = default_cache() if cache is None else cache
-    report = sweep.run_cases(cases, cache, "simulate", {"summary": FEATURES_VERSION, "seed": 0},
-                             client=client, workers=workers, progress=progress)
+    options = {"summary": FEATURES_VERSION, "seed": 0} | ({} if tacho is None else {"tacho": tacho})
+    report = sweep.run_cases(cases, cache, "simulate", options, client=client, workers=workers, progress=progress)
     if report.failed:
         first = next(iter(report.errors.values()))
         raise SignalError("model grid", f"{report.failed} of {len(cases)} cases failed",

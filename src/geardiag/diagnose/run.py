@@ -25,11 +25,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from geardiag.analysis import indicators
 from geardiag.analysis.spectra import Spectrum, amplitude_spectrum, record_length
 from geardiag.analysis.speed import SpeedEstimate, SpeedWarning, estimate_rotor_speed, estimate_rotor_speed_in_parts
 from geardiag.channels import Quantity, parse_quantity, quantity_choices, quantity_of_channel, standard_channels
-from geardiag.condition import Conditioned, Tacho, condition, confirm_tracked, follow_mesh_line, read_tacho
+from geardiag.condition import (Conditioned, Tacho, check_ring_reading, condition, confirm_tracked,
+                                follow_mesh_line, read_tacho)
 from geardiag.diagnose.gear import judge_gear, lines_looked_at, read_gear, same_comb, separate_planets, shared_lines
 from geardiag.diagnose.grid import (
     DEFAULT_LEVELS,
@@ -184,8 +187,8 @@ def _rewarn(caught) -> None:
 
 
 def conditioned_record(signal: Signal, case: Case, combs: Sequence[GearComb], *, rotor_hz: float | None = None,
-                       tacho: Tacho | None = None, track: bool = True,
-                       segments: bool = True) -> tuple[Conditioned, SpeedEstimate]:
+                       tacho: Tacho | None = None, track: bool = True, segments: bool = True,
+                       rotor_angle: np.ndarray | None = None) -> tuple[Conditioned, SpeedEstimate]:
     """The record the combs are read from, and its rotor speed (:mod:`geardiag.condition`).
 
     With a tachometer: the rotor angle from its pulses, the record resampled to constant
@@ -200,15 +203,16 @@ def conditioned_record(signal: Signal, case: Case, combs: Sequence[GearComb], *,
     a record whose whole spectrum shows no mesh line is refused rather than searched on its
     middle parts (:func:`_segment_speed`, for swept records).
     """
-    if tacho is not None and rotor_hz is not None:
-        raise SignalError("rotor_hz", rotor_hz, "give a constant rotor speed or a tachometer, not both")
+    given = [n for n, v in (("rotor_hz", rotor_hz), ("tacho", tacho), ("rotor_angle", rotor_angle)) if v is not None]
+    if len(given) > 1:
+        raise SignalError(given[0], "given", f"give one speed reference: {', '.join(given)} given, not both")
     resolution, top = _finest(combs, case.operating.rotor_speed)
-    if tacho is not None or rotor_hz is not None:
+    if given:
         conditioned = condition(signal, case.drivetrain, resolution_hz=resolution, top_hz=top, tacho=tacho,
-                                rotor_hz=rotor_hz)
+                                rotor_hz=rotor_hz, rotor_angle=rotor_angle)
         speed = speed_of(conditioned.signal, case, conditioned.rotor_hz, combs)
-        if tacho is not None:
-            speed = replace(speed, source=tacho.label)
+        if rotor_hz is None:
+            speed = replace(speed, source=conditioned.source)
         return conditioned, speed
     unconfirmed = None  # the whole record's error, when the speed is a stretch's estimate no other stage confirmed
     with warnings.catch_warnings(record=True) as caught:
@@ -368,6 +372,7 @@ def diagnose(
     *,
     rotor_hz: float | None = None,
     tacho: Tacho | None = None,
+    rotor_angle: np.ndarray | None = None,
     levels: Sequence[float] = DEFAULT_LEVELS,
     gears: Sequence[str] | None = None,
     kind: str = "crack",
@@ -400,6 +405,9 @@ def diagnose(
         A tachometer of the same record (:func:`geardiag.condition.read_tacho`): the rotor
         angle from its pulses; a record whose speed varies more than the comb's threshold is
         read in the order domain (:func:`conditioned_record`). Not with ``rotor_hz``.
+    rotor_angle : numpy.ndarray, optional
+        The rotor angle [rev] at each sample, known (an encoder's, a simulation's), read as a tachometer's,
+        from the model's origin (planet 1 under angle 0 at angle 0). Not with ``rotor_hz`` or ``tacho``.
     levels : sequence of float
         Severities of the model grid [-] in [0, 1]: 0 and at least two more (a crack's
         level, a spall's or a broken tooth's face-width fraction). Fewer levels simulate
@@ -457,7 +465,9 @@ def diagnose(
     # none, its middle parts lock a false speed (measured: 0.366 Hz on a 0.3 Hz record)
     ring = any(ring_sensor(case, quantity, c) is not None for c in combs)
     conditioned, speed = conditioned_record(signal, case, combs, rotor_hz=rotor_hz, tacho=tacho, track=not steady,
-                                            segments=not ring)
+                                            segments=not ring, rotor_angle=rotor_angle)
+    if ring:
+        check_ring_reading(conditioned, quantity.name, rotor_angle is not None or getattr(tacho, "knows_origin", False))
     signal = conditioned.signal
     readable_combs, unchecked = [], []
     for comb in combs:
@@ -483,18 +493,19 @@ def diagnose(
         # comb at 0.3 Hz: sun-shaft lines 0.076 Hz apart; a 12.3 s grid read 162 f_g3 as 5.4 N where
         # the 248 s record, noise-free, has 8.4 N, and that difference was called a fault line).
         record_s = signal.duration
-    operating = None
+    operating, read_with = None, None
     if conditioned.domain == "order" and quantity.variable in FOLLOW_SPEED:  # grid.record_operation
         operating, record_s = record_operation(case, conditioned.history, speed.rotor_hz, cache,
                                                like_record=like_record)
+        read_with = None if tacho is None else tacho.spec  # the model read as the record: at its tachometer's angle
     cases = grid_cases(case, speed.rotor_hz, levels, readable_combs, kind, record_s, like_record=like_record,
-                       sensors=quantity.variable == "acceleration", operating=operating)
+                       sensors=quantity.variable == "acceleration", operating=operating, tacho=read_with)
     try:  # before any case runs: a long record's grid, as long as the record, can exceed what a simulation may hold
         check_resources(cases[0])
     except ParameterError as error:
         raise SignalError("record", f"{signal.duration:.4g} s", f"needs a model grid as long as itself, whose "
                           f"simulation {error.expected}; diagnose a shorter part of the record") from None
-    grid = run_grid(cases, cache=cache, workers=workers, client=client, progress=progress)
+    grid = run_grid(cases, cache=cache, workers=workers, client=client, progress=progress, tacho=read_with)
     result = evaluate(signal, case, quantity, speed, grid, combs=readable_combs, kind=kind, unchecked=unchecked,
                       speed_range=conditioned.speed_range)
     sim = cases[0].simulation
@@ -517,7 +528,8 @@ def case_of_file(path: str | Path) -> Case | None:
 
 def diagnose_file(path: str | Path, channel: str | None = None, *, case: Case | None = None,
                   quantity: Quantity | str | None = None, fs: float | None = None, tacho: str | None = None,
-                  tacho_shaft: str | None = None, tacho_ppr: int | None = None, **options) -> Diagnosis:
+                  tacho_shaft: str | None = None, tacho_ppr: int | None = None, phase_tacho: str | None = None,
+                  **options) -> Diagnosis:
     """:func:`diagnose` one channel of a file (:func:`geardiag.io.signals.read_signal`); ``options`` as there.
 
     The case: ``case``, else the one a geardiag NetCDF stores (``case_toml``; the grid is then
@@ -543,6 +555,8 @@ def diagnose_file(path: str | Path, channel: str | None = None, *, case: Case | 
         The file's tachometer channel (``tacho:generator`` of a geardiag NetCDF, which says
         its shaft and pulses per revolution; a CSV or TDMS column needs ``tacho_shaft`` and
         ``tacho_ppr``), :func:`geardiag.condition.read_tacho`.
+    phase_tacho : str, optional
+        The file's once-per-revolution rotor mark (``tacho:rotor``): ``tacho``'s origin (``Tacho.phase``).
     **options
         As :func:`diagnose` (``gears``, ``levels``, ``rotor_hz`` [Hz], ``cache``, ...).
 
@@ -555,9 +569,11 @@ def diagnose_file(path: str | Path, channel: str | None = None, *, case: Case | 
     signal = read_signal(path, channel, sample_rate=fs)
     if tacho is not None:
         options["tacho"] = read_tacho(path, tacho, shaft=tacho_shaft, pulses_per_rev=tacho_ppr, sample_rate=fs)
-    elif tacho_shaft is not None or tacho_ppr is not None:
-        raise SignalError("tacho", None, "must name the tachometer channel when its shaft or pulses per revolution "
-                                         "are given")
+        if phase_tacho is not None:
+            options["tacho"] = replace(options["tacho"], phase=read_signal(path, phase_tacho, sample_rate=fs))
+    elif tacho_shaft is not None or tacho_ppr is not None or phase_tacho is not None:
+        raise SignalError("tacho", None, "must name the tachometer channel when its shaft, pulses per revolution "
+                                         "or phase mark are given")
     like_record = False
     if case is not None:
         case_source = "given"

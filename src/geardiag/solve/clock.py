@@ -122,7 +122,7 @@ class Clock:
             return np.zeros(self.vectors.shape[1])
         return self.gain(float(t)) @ self.vectors
 
-    def check_covers(self, duration: float) -> None:
-        """ParameterError unless the knots reach ``duration`` [s] (the integrated time)."""
-        if duration > self.end * (1 + 1e-12):
+    def check_covers(self, duration: float, slack: float = 0.0) -> None:
+        """ParameterError unless the knots reach ``duration`` [s] (the integrated time), to ``slack`` [s]."""
+        if duration - slack > self.end * (1 + 1e-12):
             raise ParameterError("clock", f"{self.end:g} s", f"must cover the integrated time {duration:g} s")

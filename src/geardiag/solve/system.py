@@ -292,13 +292,19 @@ def load_at(system: LinearSystem, t: float, dtype=np.float64) -> np.ndarray:
 
 
 def check_clock(systems, dt: float, steps: int) -> None:
-    """ParameterError unless every system has a clock or none, and each clock covers steps x dt."""
+    """ParameterError unless every system has a clock or none, and each clock covers steps x dt to half a step.
+
+    A duration rounded to whole steps (:func:`geardiag.pipeline.simulate`: round(duration / dt))
+    may end up to half a step past the clock built for that duration; the clock holds its last
+    interval's rates that far (:meth:`~geardiag.solve.clock.Clock.time`). Before, a grid case
+    of 61.9977 s, not a whole number of 5 us steps, was refused: "must cover the integrated time".
+    """
     clocks = [s.clock for s in systems]
     if any(c is None for c in clocks) and not all(c is None for c in clocks):
         raise ParameterError("clock", [c is not None for c in clocks], "must be given for every system or none")
     for c in clocks:
         if c is not None:
-            c.check_covers(steps * dt)
+            c.check_covers(steps * dt, slack=0.5 * dt)
     if clocks[0] is not None:
         shapes = {(c.rate.size, c.gains.shape[0]) for c in clocks}
         if len(shapes) > 1:
