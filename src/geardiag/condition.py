@@ -451,13 +451,15 @@ def channels_in_angle_domain(ds, signals: dict, rates: dict, tacho: str | None =
         shaft, ppr, phase = parse_tacho_spec(tacho)
         reference = Tacho(dataset_channel(ds, f"tacho:{shaft}"), shaft, ppr,
                           dataset_channel(ds, "tacho:rotor") if phase else None)
-    out, out_rates, starts = {}, {}, {}
+    out, out_rates, starts, angles = {}, {}, {}, {}
     for name, values in signals.items():
-        t = np.asarray(ds["sensor_time"].values if name == "acceleration" else time, dtype=float)
-        if reference is None:
-            angle = np.interp(t, time, theta, left=math.nan, right=math.nan)
-        else:
-            angle = tacho_rotor_angle(Signal(values[:, 0], rates[name], name, start=float(t[0])), reference, drivetrain)
+        axis = "sensor_time" if name == "acceleration" else "time"
+        t = np.asarray(ds[axis].values, dtype=float)
+        if axis not in angles:  # once per time axis: the forces and the velocities share one
+            angles[axis] = (np.interp(t, time, theta, left=math.nan, right=math.nan) if reference is None else
+                            tacho_rotor_angle(Signal(values[:, 0], rates[name], name, start=float(t[0])), reference,
+                                              drivetrain))
+        angle = angles[axis]
         columns = [to_angle_domain(Signal(values[:, k], rates[name], name, start=float(t[0])), angle, rotor)
                    for k in range(values.shape[1])]
         out[name] = np.column_stack([c.samples for c in columns])

@@ -295,8 +295,9 @@ def check_clock(systems, dt: float, steps: int) -> None:
     """ParameterError unless every system has a clock or none, and each clock covers steps x dt to half a step.
 
     A duration rounded to whole steps (:func:`geardiag.pipeline.simulate`: round(duration / dt))
-    may end up to half a step past the clock built for that duration; the clock holds its last
-    interval's rates that far (:meth:`~geardiag.solve.clock.Clock.time`). Before, a grid case
+    may end up to half a step past the clock built for that duration; the clock's last interval
+    is extended that far, linearly (:meth:`~geardiag.solve.clock.Clock.time`: the knot index is
+    clamped to the last interval). Before, a grid case
     of 61.9977 s, not a whole number of 5 us steps, was refused: "must cover the integrated time".
     """
     clocks = [s.clock for s in systems]
