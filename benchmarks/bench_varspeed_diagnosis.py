@@ -1,7 +1,7 @@
 """Diagnosis of variable-speed records (issue 14, "Must show"): a table of verdicts, severities and intervals.
 
     .venv/bin/python benchmarks/bench_varspeed_diagnosis.py [--duration 62] [--snr 10] [--workers 2]
-        [--quantity contact_force:sun-planet_1] [--no-tacho] [--cache DIR]
+        [--quantity contact_force:sun-planet_1] [--no-tacho] [--cache DIR] [--steady-healthy]
 
 Records: kumar-roy-2022 as built in (Fox-Goodwin, dt = 5e-6 s, 2 % mesh damping, contact loss
 on, from the static state), ``--duration`` s of which the first 2 s are discarded, at four kinds of
@@ -10,7 +10,8 @@ operation: a turbulent wind (mean 7.7 m/s, region 2) of turbulence intensity 0.1
 CSV profiles at constant input torque). Sun crack 0.17 and 0.45 on each, and ten healthy records
 (the sine and the ramp twice each with other noise seeds, then winds of seeds 1, 2, ... alternating
 TI 0.2 and 0.1; a wind that drives the rotor above rated speed, where region 2 ends, is
-skipped). White noise at ``--snr`` dB on the channel. Each record is diagnosed with its
+skipped; with ``--steady-healthy`` six more sines and ramps of other periods, phases and
+swings instead, STEADY_HEALTHY). White noise at ``--snr`` dB on the channel. Each record is diagnosed with its
 generator tachometer (60 pulses/rev; ``--tacho`` rotor: the rotor's once per revolution;
 generator+rotor: the generator's, its origin from the rotor's mark, as a housing accelerometer
 needs; or without, ``--no-tacho``: the angle tracked from the mesh line) against the sun grid the diagnosis chooses: steady state at the record's
@@ -37,12 +38,20 @@ from pathlib import Path
 import numpy as np
 
 
+STEADY_HEALTHY = ("sine:13:90", "sine:31:180", "sine:9:45", "sine:45:270", "ramp:-1", "ramp:0.67")
+"""With ``--steady-healthy``, the healthy records after the first four: sines SHAPE:PERIOD_S:PHASE_DEG and ramps
+ramp:FACTOR (the swing times FACTOR, -1 downwards), each of its own speed, instead of the winds."""
+
+
 def _profile(path: Path, kind: str, duration: float, rotor_hz: float, torque: float, swing: float) -> str:
     t = np.arange(0.0, duration + 1.0, 0.05)
-    if kind == "sine":
-        speed = rotor_hz * (1 + swing * np.sin(2 * np.pi * t / 20.0))
+    shape, *args = kind.split(":")
+    if shape == "sine":
+        period, phase = (float(a) for a in args) if args else (20.0, 0.0)
+        speed = rotor_hz * (1 + swing * np.sin(2 * np.pi * t / period + np.radians(phase)))
     else:
-        speed = rotor_hz * (1 + swing * (2 * t / duration - 1))
+        factor = float(args[0]) if args else 1.0
+        speed = rotor_hz * (1 + factor * swing * (2 * t / duration - 1))
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["time_s", "rotor_speed_hz", "input_torque_nm"])
@@ -50,7 +59,8 @@ def _profile(path: Path, kind: str, duration: float, rotor_hz: float, torque: fl
     return str(path)
 
 
-def records(duration: float, folder: Path, swing: float = 0.03, only: str | None = None):
+def records(duration: float, folder: Path, swing: float = 0.03, only: str | None = None,
+            steady_healthy: bool = False):
     """(label, case) of every record: cracked on each operation, then the ten healthy ones."""
     from geardiag.io.config import load_case
     from geardiag.params import Fault, Wind
@@ -64,8 +74,9 @@ def records(duration: float, folder: Path, swing: float = 0.03, only: str | None
     def operation(kind, seed=0):
         if kind.startswith("wind"):
             return dataclasses.replace(op, wind=Wind(turbulence_intensity=float(kind[4:]), seed=seed))
-        return dataclasses.replace(op, speed_profile=_profile(folder / f"{kind}.csv", kind, duration,
-                                                               op.rotor_speed, op.input_torque, swing))
+        path = folder / f"{kind.replace(':', '_')}.csv"
+        return dataclasses.replace(op, speed_profile=_profile(path, kind, duration, op.rotor_speed, op.input_torque,
+                                                               swing))
 
     out = []
     for kind in ("wind0.1", "wind0.2", "sine", "ramp"):
@@ -74,9 +85,11 @@ def records(duration: float, folder: Path, swing: float = 0.03, only: str | None
                                                             faults=(Fault("sun", "crack", level),))))
     healthy = [("sine", 0), ("sine", 0), ("ramp", 0), ("ramp", 0)] + [
         (f"wind0.{1 + seed % 2}", seed) for seed in range(1, 16)]  # winds that leave region 2 are skipped
+    if steady_healthy:
+        healthy[4:] = [(kind, 0) for kind in STEADY_HEALTHY]
     for i, (kind, seed) in enumerate(healthy):
         out.append((kind, 0.0, 10 + i, dataclasses.replace(base, operating=operation(kind, seed))))
-    return [r for r in out if only is None or r[0] in only.split(",")]
+    return [r for r in out if only is None or r[0].split(":")[0] in only.split(",")]
 
 
 def main() -> None:
@@ -93,6 +106,9 @@ def main() -> None:
     ap.add_argument("--cache", default=None)
     ap.add_argument("--swing", type=float, default=0.03, help="the sine's and the ramp's relative amplitude")
     ap.add_argument("--only", default=None, help="operations, comma separated: wind0.1, wind0.2, sine, ramp")
+    ap.add_argument("--steady-healthy", action="store_true",
+                    help="six more healthy sines and ramps of other periods, phases and swings instead of the "
+                         "healthy winds (a housing accelerometer judges no record beyond an 8 %% swing)")
     args = ap.parse_args()
 
     from geardiag import pipeline
@@ -108,7 +124,7 @@ def main() -> None:
     print(f"{'operation':9} {'true':>5} {'var %':>6} {'domain':6} {'verdict':28} {'estimate':>8}  interval   "
           f"[sim s, diag s]", flush=True)
     healthy = 0
-    for kind, level, seed, case in records(args.duration, folder, args.swing, args.only):
+    for kind, level, seed, case in records(args.duration, folder, args.swing, args.only, args.steady_healthy):
         if not level and healthy == 10:
             break
         t0 = time.perf_counter()

@@ -260,6 +260,32 @@ def test_select_lines_leaves_out_a_line_on_a_swept_natural_band_only_when_the_sp
     assert "swept over 2.917-4.118 Hz" in swept.reasons[3] and 4 in swept.reasons
 
 
+def test_a_synchronous_average_at_a_varying_speed_sets_aside_the_natural_bands_up_to_its_last_order(case):
+    sun = next(c for c in features.gear_combs(case.drivetrain) if c.gear == "sun")
+    f_rep = sun.repetition_hz(0.269)
+    orders = 4000  # far beyond the spectrum comb's sun.count (88): up to 4.1 kHz
+    averages = np.random.default_rng(3).standard_normal((4, 2 * orders + 10))
+    reading = comb.average_comb(averages, f_rep, orders)
+    natural = features.natural_frequencies(case)
+    expected = np.unique(natural[natural <= orders * f_rep].round(6))  # a repeated (planet) mode is one line
+    assert expected.size >= 8 and expected.max() > 1700  # f7n = 1743 Hz and above, not only the low modes
+    swept = gear_module.other_lines(case, reading, 0.269, (0.93, 1.08))
+    assert {ln.kind for ln in swept} == {"natural"}
+    assert sorted(ln.frequency_hz for ln in swept) == pytest.approx(sorted(expected))
+    assert gear_module.other_lines(case, reading, 0.269) == ()  # at constant speed the average holds no other line
+    spectrum = comb.read_comb(np.random.default_rng(4).standard_normal(int(60 * FS)), FS, f_rep, sun.count)
+    kinds = {ln.kind for ln in gear_module.other_lines(case, spectrum, 0.269, (0.93, 1.08))}
+    assert {"mesh", "natural", "natural sideband"} <= kinds  # a spectrum holds every line of the drivetrain
+    lines = features.fault_lines(case.drivetrain, 0.269, channels.Quantity("acceleration", "housing"), sun, orders)
+    ratio = np.tile(np.array([[0.0], [0.1], [0.2]]), (1, orders))
+    sel = feature.select_lines(lines, swept, 0.6 * f_rep, [0.0, 0.25, 0.5], ratio, speed_range=(0.93, 1.08))
+    f7 = float(expected[np.argmin(np.abs(expected - 1743))])
+    on_f7 = round(f7 / f_rep)
+    assert on_f7 not in sel.used and "f7n" in sel.reasons[on_f7] and "swept" in sel.reasons[on_f7]
+    beside = round(f7 / 0.93 / f_rep) + 3  # just beyond the band f7n sweeps at the slowest speed
+    assert beside in sel.used or "f7n" not in sel.reasons.get(beside, "")
+
+
 def test_select_lines_drops_lines_on_raised_floors_by_the_floor_not_the_amplitude():
     lines = tuple(features.FaultLine(j, j * 1.0, f"{j} f_sc", "fault") for j in range(1, 7))
     ratio = np.array([[0.0] * 6, [0.01] * 6, [0.02] * 6])
@@ -321,17 +347,38 @@ def test_verdict_rules(evidence, interval, mesh, sensitive, expected, why):
     assert got == expected and why in reason
 
 
-@pytest.mark.parametrize(("evidence", "interval", "chance", "expected", "why"), [
-    (1, (0.1, 0.2), 1e-5, "cracked sun tooth", "lines together"),
-    (1, (0.1, 0.2), 0.01, "inconclusive", "single fault line"),
-    (1, (0.0, 0.2), 1e-5, "inconclusive", "single fault line"),
-    (0, (0.1, 0.2), 1e-5, "inconclusive", "raised"),
-], ids=["one-line-comb-beyond-healthy", "one-line-comb-within-noise", "one-line-no-feature", "comb-without-a-line"])
-def test_one_line_is_enough_when_the_comb_together_is_beyond_the_healthy_model(evidence, interval, chance, expected,
-                                                                                 why):
+@pytest.mark.parametrize(("evidence", "interval", "chance", "margin", "expected", "why"), [
+    (1, (0.1, 0.2), 1e-5, 1.0, "cracked sun tooth", "lines together"),
+    (1, (0.1, 0.2), 0.01, 1.0, "inconclusive", "single fault line"),
+    (1, (0.0, 0.2), 1e-5, 1.0, "inconclusive", "single fault line"),
+    (0, (0.1, 0.2), 1e-5, 1.0, "inconclusive", "raised"),
+    (0, (0.1, 0.2), 1e-5, 1e-4, "cracked sun tooth", "raised by 6 dB"),
+    (0, (0.1, 0.2), 1e-5, 0.01, "inconclusive", "raised by 6 dB (chance 0.01"),
+    (0, (0.0, 0.2), 1e-5, 1e-5, "inconclusive", "up to 0.20"),
+], ids=["one-line-comb-beyond-healthy", "one-line-comb-within-noise", "one-line-no-feature",
+        "comb-only-beyond-healthy", "comb-only-beyond-the-raised-healthy", "comb-only-within-the-raised-healthy",
+        "comb-only-no-feature"])
+def test_the_comb_together_names_a_fault_with_one_line_or_beyond_the_raised_healthy_model(evidence, interval, chance,
+                                                                                           margin, expected, why):
     got, reason = verdict_of(evidence, interval, mesh_found=True, sensitive=True, fault="cracked sun tooth",
-                             comb_probability=chance, false_alarm_probability=1e-3)
+                             comb_probability=chance, false_alarm_probability=1e-3, comb_margin_probability=margin)
     assert got == expected and why in reason
+
+
+def test_the_raised_healthy_model_never_makes_the_comb_more_surprising():
+    """The margin test passes no record the healthy model's comb test would not (analysis.verdict docstring)."""
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        n = int(rng.integers(1, 30))
+        floor = rng.uniform(0.5, 2.0, n)
+        healthy = rng.uniform(0.0, 3.0, n) * (rng.random(n) < 0.6)
+        amplitude = np.abs(healthy * rng.uniform(0.5, 4.0, n) + floor * rng.standard_normal(n))
+        exact = comb_excess_probability(amplitude, floor, healthy, 300.0)
+        raised = comb_excess_probability(amplitude, floor, EXCESS * healthy, 300.0)
+        assert raised >= exact - 1e-12
+    lines = np.full(10, 3.0)  # no healthy line: raising it changes nothing
+    assert comb_excess_probability(lines, np.ones(10), np.zeros(10), 300.0) == comb_excess_probability(
+        lines, np.ones(10), EXCESS * np.zeros(10), 300.0)
 
 
 def _comb_in_noise(rng, draws: int, lines: int, level, points: int = 100):

@@ -31,6 +31,18 @@ lines counts, and the six together have a chance of 4e-6 under the healthy model
 of 2 |X_j|^2 / sigma_j^2 over the comb's lines is noncentral chi-square under the healthy
 model ([2]), which makes the test exact but for the floors' estimation error.
 
+When no single line counts, the comb's lines together may still name the fault, but only
+against the healthy model's lines raised by EXCESS (6 dB), the margin each line must clear
+on its own: a model that is low on every line by less than that does not make a fault of
+the sum. This adds no false alarms to the rule for one line: the raised model's chance is
+never below the healthy model's (a larger noncentrality), so the two tests together pass
+a healthy record at most as often as the healthy model's comb test alone, the budget
+(measured, a housing accelerometer's sun averages at 10 dB, crack 0.17, none of the lines past
+the per-line threshold: on a -3 % -> +3 % ramp, 62 s, 24 lines together have a chance of 2e-6
+under the healthy model and 8e-3 under it raised, within the 1 % budget, and the crack is
+named, 0.191 [0.143, 0.228]; on a +/- 3 % sine, 124 s, 28 lines have 4e-4 and 0.18, and it
+is not: the healthy model has lines of its own there, which the margin doubles).
+
 References
 ----------
 [1] Rice SO (1945) Mathematical analysis of random noise. Bell Syst Tech J 24(1):46-156
@@ -211,7 +223,7 @@ def weigh_evidence(lines: Sequence, reading: CombReading, selection: LineSelecti
 
 def verdict_of(evidence: int, severity_interval: tuple[float, float], *, mesh_found: bool, sensitive: bool,
                fault: str = "fault", healthy_bound: float = HEALTHY_BOUND, comb_probability: float = 1.0,
-               false_alarm_probability: float = 0.0) -> tuple[str, str]:
+               false_alarm_probability: float = 0.0, comb_margin_probability: float = 1.0) -> tuple[str, str]:
     """Verdict and the reason, from the evidence count, the comb's probability and the severity interval.
 
     - ``inconclusive`` when the mesh line was not found or the model curve is insensitive
@@ -223,13 +235,17 @@ def verdict_of(evidence: int, severity_interval: tuple[float, float], *, mesh_fo
       by 6 dB and by more than the noise explains), or 1 such line with the comb's lines
       together beyond the healthy model: ``comb_probability``
       (:func:`comb_excess_probability`) at most ``false_alarm_probability``, the gear's share
-      of the record's false-alarm budget;
+      of the record's false-alarm budget; or no single line but the comb's lines together
+      beyond the healthy model's lines raised by EXCESS (6 dB, the margin every single line
+      must clear over the healthy model): ``comb_margin_probability`` at most the same share
+      (many weak lines, as a housing accelerometer's windowed averages hold, none of which
+      clears the per-line threshold on its own);
     - ``healthy``: no fault line counted, the interval reaching down to 0 and its upper
       end at most ``healthy_bound`` (0.1, the paper's smallest crack: such a fault is
       ruled out, not just unseen);
     - ``inconclusive`` otherwise (one line only, its comb within the healthy model's noise;
-      lines without a raised feature; a raised feature without lines; noise too high to rule
-      out the grid's most severe fault).
+      lines without a raised feature; a raised feature whose lines together are within the noise
+      of the healthy model raised by 6 dB; noise too high to rule out the grid's most severe fault).
     """
     low, high = severity_interval
     if not mesh_found:
@@ -241,6 +257,9 @@ def verdict_of(evidence: int, severity_interval: tuple[float, float], *, mesh_fo
     if evidence == 1 and low > 0 and comb_probability <= false_alarm_probability:
         return fault, (f"1 fault line above the floor and the healthy model, the comb's lines together too (chance "
                        f"{comb_probability:.1e} under the healthy model), severity > 0")
+    if evidence == 0 and low > 0 and comb_margin_probability <= false_alarm_probability:
+        return fault, (f"no single fault line stands out, but the comb's lines together exceed the healthy model's "
+                       f"lines raised by 6 dB (chance {comb_margin_probability:.1e}), severity > 0")
     if evidence == 0 and low == 0 and not math.isnan(high) and high <= healthy_bound:
         return "healthy", f"no fault line stands out and the severity is at most {high:.3f}"
     if evidence == 0 and low == 0:
@@ -254,4 +273,6 @@ def verdict_of(evidence: int, severity_interval: tuple[float, float], *, mesh_fo
         return "inconclusive", (f"a single fault line stands out (at least 2 are needed, or the comb's lines together: "
                                 f"chance {comb_probability:.2g} under the healthy model, at most "
                                 f"{false_alarm_probability:.2g} needed)")
-    return "inconclusive", "the feature is raised but no single fault line stands out"
+    return "inconclusive", (f"the feature is raised but no single fault line stands out, nor the comb's lines together "
+                            f"over the healthy model's raised by 6 dB (chance {comb_margin_probability:.2g}, at most "
+                            f"{false_alarm_probability:.2g} needed)")

@@ -26,6 +26,7 @@ from geardiag.analysis.feature import LineSelection, fault_ratio, position_toler
 from geardiag.analysis.spectra import window_properties
 from geardiag.analysis.speed import SpeedEstimate
 from geardiag.analysis.verdict import (
+    EXCESS,
     Finding,
     comb_excess_probability,
     fitted_scale,
@@ -47,10 +48,11 @@ from geardiag.features import (
     nonfault_catalogue,
     synchronous_of,
 )
+from geardiag.frequencies import Line
 from geardiag.io.signals import Signal
 from geardiag.params import Case
 
-__all__ = ["GearReading", "read_gear", "same_comb", "shared_lines", "lines_looked_at", "judge_gear",
+__all__ = ["GearReading", "read_gear", "other_lines", "same_comb", "shared_lines", "lines_looked_at", "judge_gear",
            "evaluate_gear", "separate_planets"]
 
 PATTERN_FALSE_SEPARATION = 0.01
@@ -99,11 +101,29 @@ def read_gear(signal: Signal, case: Case, quantity: Quantity, speed: SpeedEstima
     lines = fault_lines(drivetrain, speed.rotor_hz, quantity, comb, synchronous_of(reading))
     model = model_reference(grid, quantity, comb, tuple(measured_mesh), reading.amplitude.size)
     tolerance = indicators.line_tolerance(reading.spectrum) + 1e-3 * f_rep  # 6-dB half width + speed uncertainty
-    # a synchronous average holds only the gear's own orders: no other line of the drivetrain lies on them
-    others = () if reading.synchronous else nonfault_catalogue(case, speed.rotor_hz, comb.count * f_rep)
+    others = other_lines(case, reading, speed.rotor_hz, speed_range)
     selection = select_lines(lines, others, tolerance, model.levels, model.ratio, reading.amplitude,
                              reading.leakage(), speed_range, reading.floor, measured_mesh[model.stage].amplitude)
     return GearReading(comb, kind, reading, measured_mesh, lines, model, selection)
+
+
+def other_lines(case: Case, reading: CombReading, rotor_hz: float,
+                speed_range: tuple[float, float] = (1.0, 1.0)) -> tuple[Line, ...]:
+    """The drivetrain's lines that are no fault's and may lie on ``reading``'s comb lines (up to its last one).
+
+    A spectrum holds every line of the drivetrain (:func:`geardiag.features.nonfault_catalogue`).
+    A synchronous average holds only what turns with its gear: at constant speed nothing else;
+    resampled at a varying speed (``speed_range`` not (1, 1)), the natural frequencies too, each
+    a band of orders (:meth:`geardiag.frequencies.Line.swept`), which the averages need not
+    average away (measured: a housing accelerometer's sun averages, a healthy wind of 14.8 %
+    through a flat housing path, read order 1776, on f7n = 1743 Hz, at 0.029 where the healthy
+    model at the mean speed has 0.00035). Their sidebands with the mesh harmonics are left in:
+    they cover nearly every order of such a comb.
+    """
+    others = nonfault_catalogue(case, rotor_hz, reading.amplitude.size * reading.repetition_hz)
+    if not reading.synchronous:
+        return others
+    return tuple(ln for ln in others if ln.kind == "natural") if tuple(speed_range) != (1.0, 1.0) else ()
 
 
 def same_comb(a: GearComb, b: GearComb) -> bool:
@@ -213,11 +233,14 @@ def judge_gear(gear: GearReading, shared: dict[int, str] | None = None, looked_a
     fault_findings, evidence = weigh_evidence(gear.lines, reading, selection, threshold, healthy, per_line)
     together = comb_excess_probability(reading.amplitude[used], reading.floor[used], healthy[used],
                                        reading.floor_points)
+    margin = comb_excess_probability(reading.amplitude[used], reading.floor[used], EXCESS * healthy[used],
+                                     reading.floor_points) if evidence == 0 else 1.0
     findings = (Finding(symbol, reference.frequency, reference.amplitude, reference.floor, reference.snr_db, "mesh",
                         False, "reference line of the feature", float(model_mesh[0])), *fault_findings)
     verdict, reason = verdict_of(evidence, interval, mesh_found=bool(reference.snr_db >= threshold),
                                  sensitive=curve.sensitive, fault="fault", comb_probability=together,
-                                 false_alarm_probability=peaks.DEFAULT_FALSE_ALARMS / max(judged, 1))
+                                 false_alarm_probability=peaks.DEFAULT_FALSE_ALARMS / max(judged, 1),
+                                 comb_margin_probability=margin)
     if verdict == "inconclusive" and evidence == 0 and interval[0] == 0 and reference.snr_db >= threshold:
         verdict = "not ruled out"  # nothing stands out, the feature is not raised: only the noise is too high
     summary = (f"{fault_phrase(comb.gear, kind)}? feature {feature.value:.4g} [{feature.low:.4g}, {feature.high:.4g}] "
