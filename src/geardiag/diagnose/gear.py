@@ -120,10 +120,10 @@ def other_lines(case: Case, reading: CombReading, rotor_hz: float,
     model at the mean speed has 0.00035). Their sidebands with the mesh harmonics are left in:
     they cover nearly every order of such a comb.
     """
+    if reading.synchronous and tuple(speed_range) == (1.0, 1.0):
+        return ()  # no modal analysis for a catalogue that is not used
     others = nonfault_catalogue(case, rotor_hz, reading.amplitude.size * reading.repetition_hz)
-    if not reading.synchronous:
-        return others
-    return tuple(ln for ln in others if ln.kind == "natural") if tuple(speed_range) != (1.0, 1.0) else ()
+    return tuple(ln for ln in others if ln.kind == "natural") if reading.synchronous else others
 
 
 def same_comb(a: GearComb, b: GearComb) -> bool:
