@@ -92,8 +92,8 @@ __all__ = ["FEATURES_VERSION", "METRICS", "SPECTRUM_TOP_HZ", "MESH_HARMONICS_IN_
            "nonfault_catalogue", "labelled_peaks", "add_noise", "summarise", "comb_of", "readable", "ring_sensor",
            "comb_reading", "synchronous_of", "synchronous_shortfall"]
 
-FEATURES_VERSION = "4"
-"""Changes whenever the features' content changes; part of each cached case's key."""
+FEATURES_VERSION = "5"
+"""Changes whenever the features' content changes; part of each cached case's key (5: the records' end samples)."""
 METRICS = ("rms", "kurtosis", "crest_factor", "fm0", "fm4", "na4")
 SPECTRUM_TOP_HZ = 350.0
 """Top of the kept spectrum: the paper's highest band (Figs. 12, 15, 18, 23, 26: 100-350 Hz)."""

@@ -132,7 +132,8 @@ def operation(case: Case, model: TorsionalModel) -> Drive | None:
         profile = wind_profile(op.wind, equivalent_inertia(model), duration, np.random.default_rng(op.wind.seed))
     else:
         return None
-    run = drive(profile, model, op.rotor_speed, duration, field=field)
+    run = drive(profile, model, op.rotor_speed, duration, field=field,
+                overrun=(DECIMATION_MARGIN + 1) / case.simulation.output_rate)
     if np.any(run.braking < 0):
         i = int(np.argmin(run.braking))
         warnings.warn(f"{field}: the profile accelerates faster than its input torque can drive the drivetrain (at t = "
@@ -296,14 +297,18 @@ def simulate(case: Case, progress: Callable[[float, float], None] | None = None)
     every = max(1, round(1 / (sim.output_rate * sim.dt)))
     first = min(steps, math.ceil(sim.discard / sim.dt - 1e-9))
     x0 = solve.static_state(system) if sim.initial == "static" else np.zeros(system.n)
-    report = None if progress is None else (lambda done, total: progress(done * sim.dt, total * sim.dt))
     factor = oversampling(every, sim)
     record, keep = _sensor_record(sensing, case, every // factor)
-    raw = solve.integrate(system, sim.dt, steps, method=sim.method, x0=x0, output_every=record,
-                          output_start=first, keep=keep, progress=report)
+    # the decimation's filter reaches DECIMATION_MARGIN output samples past each end: integrated there too
+    margin = DECIMATION_MARGIN * every if factor > 1 else 0
+    report = None if progress is None else (lambda done, total: progress(min(done, steps) * sim.dt, steps * sim.dt))
+    before = min(margin, first // every * every)
+    raw = solve.integrate(system, sim.dt, steps + margin, method=sim.method, x0=x0, output_every=record,
+                          output_start=first - before, keep=keep, progress=report)
     result = _model_samples(raw, (every // factor) // record, [KEEP[k] for k in sim.keep if k in KEEP])
     if factor > 1:
         result = decimate(result, factor)
+    result, raw = _steps_within(result, first, steps), _steps_within(raw, first, steps)
     for name in ("contact_force", "velocity"):
         if name in sim.keep:
             solve.check_growth(getattr(result, KEEP[name]), name.replace("_", " "))
@@ -312,6 +317,20 @@ def simulate(case: Case, progress: Callable[[float, float], None] | None = None)
 
 
 OVERSAMPLE = 4  # anti-aliasing: record at 4 x the output rate, then decimate
+DECIMATION_MARGIN = 10
+"""Output samples integrated beyond each end of the record for the decimation (scipy's filter: 10 x the factor taps
+each side); dropped after it, so the record's first and last samples are filtered as every other (at the start, as
+many as the discarded time holds)."""
+
+
+def _steps_within(result: solve.Solution, first: int, last: int) -> solve.Solution:
+    """The samples of ``result`` taken at integration steps ``first`` to ``last``."""
+    keep = (result.step >= first) & (result.step <= last)
+    if keep.all():
+        return result
+    cut = {name: None if getattr(result, name) is None else getattr(result, name)[keep]
+           for name in ("time", "step", "displacement", "velocity", "force", "stiffness")}
+    return dataclasses.replace(result, **cut)
 
 
 def oversampling(every: int, sim) -> int:
@@ -449,14 +468,19 @@ def decimate(result: solve.Solution, factor: int) -> solve.Solution:
     """Every ``factor``-th sample of ``result``, displacement, velocity and force low-passed first.
 
     The filter is scipy's polyphase FIR (Kaiser window, linear phase, no delay): it passes
-    up to about 0.8 of the new Nyquist frequency and removes what would fold below it. The
-    mesh stiffness is a step-wise input, not a response; it is sampled, not filtered.
+    up to about 0.8 of the new Nyquist frequency and removes what would fold below it. Its
+    taps reach 10 output samples past each end, where scipy pads (here with the end values):
+    :func:`simulate` integrates :data:`DECIMATION_MARGIN` samples more on each side and drops
+    them (padded with zeros, scipy's default, a record's first contact-force sample came out
+    37 % below the force; padded with the end values, the last speed sample 2.7 times the
+    channel's RMS off: ``tests/unit/test_pipeline.py``). The mesh stiffness is a step-wise
+    input, not a response; it is sampled, not filtered.
     """
     def low(x):
         if x is None:
             return None
         n = (x.shape[0] + factor - 1) // factor
-        return scipy.signal.resample_poly(x, 1, factor, axis=0)[:n]
+        return scipy.signal.resample_poly(x, 1, factor, axis=0, padtype="edge")[:n]
 
     return dataclasses.replace(
         result, time=result.time[::factor], step=result.step[::factor], displacement=low(result.displacement),

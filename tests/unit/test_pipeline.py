@@ -196,6 +196,43 @@ def test_anti_alias_filter_removes_folded_content_and_keeps_the_band(base):
     assert np.max(np.abs(band("sampled") - truth)) > 0.3 * np.max(truth)
 
 
+@pytest.mark.parametrize("operating", ["constant", "profile"])
+def test_the_anti_aliased_record_ends_as_a_longer_run_has_the_same_instants(base, operating, tmp_path):
+    """The decimation's filter reaches past the record's ends: the record's first and last samples are not pulled off.
+
+    The truth is a run recorded 0.1 s earlier and longer (the same instants well inside it).
+    Padded by scipy instead of integrated, the first contact-force sample was 37 % below the
+    force (zeros) and the last speed sample 2.7 times the channel's RMS off (end values). At
+    constant speed the two runs are the same integration, so the record is the longer run's
+    exactly; on a speed profile that ends with the record (the clock runs past it for the
+    margin) the clocks' knots differ, and the samples agree to 1e-3 of the channel's RMS.
+    Without discarded time before it, the first samples are padded and only the end is checked.
+    """
+    case = with_sim(base, duration=1.5, discard=0.5, keep=("contact_force", "velocity"), initial="static")
+    longer = {"duration": 1.6, "discard": 0.4}
+    tolerance = 1e-9
+    if operating == "profile":
+        def ramp(name, end):
+            path = tmp_path / name
+            path.write_text(f"time_s,rotor_speed_hz,input_torque_nm\n0,0.3,250000\n{end},{0.3 + 0.002 * end},250000\n")
+            return dataclasses.replace(case.operating, speed_profile=str(path))
+        longer["operating"] = ramp("long.csv", 1.6)
+        case = dataclasses.replace(case, operating=ramp("short.csv", 1.5))
+        tolerance = 1e-3
+    short = pipeline.simulate(case)
+    assert short.sizes["time"] == round(1.0 * case.simulation.output_rate) + 1
+    operating = longer.pop("operating", case.operating)
+    long = pipeline.simulate(dataclasses.replace(with_sim(case, **longer), operating=operating))
+    unpadded = pipeline.simulate(with_sim(case, discard=0.0, duration=1.5))
+    for name in ("contact_force", "velocity"):
+        truth = long[name].sel(time=short.time, method="nearest")
+        np.testing.assert_allclose(truth.time.values, short.time.values)
+        size = float(np.sqrt(np.mean(truth.values ** 2)))
+        np.testing.assert_allclose(short[name].values, truth.values, rtol=0, atol=tolerance * size, err_msg=name)
+        end = unpadded[name].values[-20:]
+        np.testing.assert_allclose(end, truth.values[-20:], rtol=0, atol=tolerance * size, err_msg=name)
+
+
 def test_the_configuration_is_damped_and_an_undamped_case_says_so(base):
     """One damping default (the built-in configuration's), and the paper's undamped model announced."""
     assert base.simulation.damping is not None and base.simulation.damping.mesh_ratio == 0.02

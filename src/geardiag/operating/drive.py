@@ -77,20 +77,25 @@ class Drive:
 
 
 def drive(profile: OperatingProfile, model: TorsionalModel, nominal_speed: float, duration: float,
-          field: str = "operating.speed_profile", knot_step: float = KNOT_STEP) -> Drive:
+          field: str = "operating.speed_profile", knot_step: float = KNOT_STEP, overrun: float = 0.0) -> Drive:
     """The clock and load of ``profile`` for a run of ``duration`` [s] at nominal rotor speed ``nominal_speed`` [Hz].
 
     Load vectors (module docstring): the rotor's unit torque (gain T_in), the generator's
     (gain -T_gen) and -M u (gain phi'' [rad/s^2]); the speed ratio is the profile's speed over
     ``nominal_speed``. ParameterError naming ``field`` for a profile shorter than ``duration``.
+    The clock runs ``overrun`` [s] further (the output filter's margin past the record's end,
+    :func:`geardiag.pipeline.simulate`), at the profile's state there or, past its end, at its
+    last.
     """
     if profile.duration < duration * (1 - 1e-12):
         raise ParameterError(field, profile.source or "(profile)",
                              f"covers {profile.duration:g} s, shorter than the simulated duration {duration:g} s "
                              "(simulation.duration_s): give a longer profile or a shorter run")
     knots = max(1, math.ceil(duration / knot_step - 1e-9))
-    t = np.arange(knots + 1) * (duration / knots)
-    t[-1] = duration
+    step = duration / knots
+    past = math.ceil(overrun / step - 1e-9) if overrun > 0 else 0  # knots past the run, at the same spacing
+    t = np.arange(knots + past + 1) * step
+    t[knots] = duration
     state = profile_state(profile, profile.time[0] + np.minimum(t, profile.duration))
     u = rigid_speeds(model)
     torque_in, torque_gen = load_torques(profile, state.time, equivalent_inertia(model), generator_ratio(model))
@@ -100,6 +105,6 @@ def drive(profile: OperatingProfile, model: TorsionalModel, nominal_speed: float
     vectors[2] = -(model.M @ u)
     gains = np.vstack([torque_in, -torque_gen, 2 * math.pi * state.acceleration])
     load0 = gains[:, 0] @ vectors
-    clock = Clock(duration / knots, state.speed / nominal_speed, gains - gains[:, :1], vectors)
+    clock = Clock(step, state.speed / nominal_speed, gains - gains[:, :1], vectors)
     return Drive(clock, load0, t, np.asarray(state.speed, dtype=float), profile.source,
                  np.asarray(torque_gen, dtype=float) * generator_ratio(model))
