@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_varspeed_diagnosis.py [--duration 62] [--snr 10] [--workers 2]
         [--quantity contact_force:sun-planet_1] [--no-tacho] [--cache DIR] [--steady-healthy]
+        [--like-record] [--ring-limit PCT] [--healthy 10]
 
 Records: kumar-roy-2022 as built in (Fox-Goodwin, dt = 5e-6 s, 2 % mesh damping, contact loss
 on, from the static state), ``--duration`` s of which the first 2 s are discarded, at four kinds of
@@ -106,18 +107,27 @@ def main() -> None:
     ap.add_argument("--cache", default=None)
     ap.add_argument("--swing", type=float, default=0.03, help="the sine's and the ramp's relative amplitude")
     ap.add_argument("--only", default=None, help="operations, comma separated: wind0.1, wind0.2, sine, ramp")
+    ap.add_argument("--like-record", action="store_true",
+                    help="the grid simulated as each record was (diagnose(like_record=True): the same profile, or the "
+                         "same wind, seed and aerodynamic torque), instead of from the record's measured speed")
+    ap.add_argument("--ring-limit", type=float, default=None, metavar="PCT",
+                    help="a probe: judge a housing accelerometer's record up to this speed variation [%%] instead of "
+                         "geardiag.condition.RING_MAX_VARIATION (what the limit guards against, measured)")
+    ap.add_argument("--healthy", type=int, default=10, help="how many healthy records to judge (at most 10)")
     ap.add_argument("--steady-healthy", action="store_true",
                     help="six more healthy sines and ramps of other periods, phases and swings instead of the "
                          "healthy winds (a housing accelerometer judges no record beyond an 8 %% swing)")
     args = ap.parse_args()
 
-    from geardiag import pipeline
+    from geardiag import condition, pipeline
     from geardiag.condition import Tacho
     from geardiag.diagnose import diagnose
     from geardiag.errors import ParameterError, SignalError
     from geardiag.features import add_noise
     from geardiag.io.signals import Signal, dataset_channel
 
+    if args.ring_limit is not None:
+        condition.RING_MAX_VARIATION = args.ring_limit / 100
     folder = Path(tempfile.mkdtemp(prefix="varspeed-diag-"))
     cache = Path(args.cache) if args.cache else folder / "grid"
     rows, errors, alarms, unjudged, healthy_unjudged = [], [], 0, 0, 0
@@ -125,7 +135,7 @@ def main() -> None:
           f"[sim s, diag s]", flush=True)
     healthy = 0
     for kind, level, seed, case in records(args.duration, folder, args.swing, args.only, args.steady_healthy):
-        if not level and healthy == 10:
+        if not level and healthy == min(args.healthy, 10):
             break
         t0 = time.perf_counter()
         try:
@@ -148,7 +158,7 @@ def main() -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 d = diagnose(signal, case, args.quantity, tacho=tacho, gears=("sun",), cache=cache,
-                             workers=args.workers)
+                             workers=args.workers, like_record=args.like_record)
         except SignalError as exc:  # e.g. the model says the sun's fault barely changes this signal
             print(f"{kind:9} {level:5.2f} not judged: {exc.expected}"[:200], flush=True)
             unjudged += 1
