@@ -204,9 +204,10 @@ def test_the_anti_aliased_record_ends_as_a_longer_run_has_the_same_instants(base
     Padded by scipy instead of integrated, the first contact-force sample was 37 % below the
     force (zeros) and the last speed sample 2.7 times the channel's RMS off (end values). At
     constant speed the two runs are the same integration, so the record is the longer run's
-    exactly; on a speed profile that ends with the record (the clock runs past it for the
-    margin) the clocks' knots differ, and the samples agree to 1e-3 of the channel's RMS.
-    Without discarded time before it, the first samples are padded and only the end is checked.
+    exactly. On a speed profile that ends with the record, the clock runs past its end for the
+    margin at the profile's last state, where the longer run's ramp goes on: its last samples
+    agree to 1e-7 of the channel's RMS (measured), the rest to 1e-11. Without discarded time
+    before it, the first samples are padded and only the end is checked.
     """
     case = with_sim(base, duration=1.5, discard=0.5, keep=("contact_force", "velocity"), initial="static")
     longer = {"duration": 1.6, "discard": 0.4}
@@ -218,7 +219,7 @@ def test_the_anti_aliased_record_ends_as_a_longer_run_has_the_same_instants(base
             return dataclasses.replace(case.operating, speed_profile=str(path))
         longer["operating"] = ramp("long.csv", 1.6)
         case = dataclasses.replace(case, operating=ramp("short.csv", 1.5))
-        tolerance = 1e-3
+        tolerance = 1e-6
     short = pipeline.simulate(case)
     assert short.sizes["time"] == round(1.0 * case.simulation.output_rate) + 1
     operating = longer.pop("operating", case.operating)
