@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_varspeed_diagnosis.py [--duration 62] [--snr 10] [--workers 2]
         [--quantity contact_force:sun-planet_1] [--no-tacho] [--cache DIR] [--steady-healthy]
-        [--like-record] [--ring-limit PCT] [--healthy 10]
+        [--like-record] [--ring-limit PCT] [--steadiest PCT] [--healthy 10]
 
 Records: kumar-roy-2022 as built in (Fox-Goodwin, dt = 5e-6 s, 2 % mesh damping, contact loss
 on, from the static state), ``--duration`` s of which the first 2 s are discarded, at four kinds of
@@ -20,6 +20,10 @@ mean speed for a model channel, following the record's speed in time for an acce
 (``geardiag.diagnose.run.FOLLOW_SPEED``, its cases read at their own tachometer's angle),
 judging the sun only (every gear's grid would cost 9x the cases).
 
+``--steadiest PCT`` diagnoses only the longest stretch of each record whose speed, over
+quarter-revolution cells of the simulation's rotor angle, varies by at most PCT %, as a user
+would cut a steady stretch out of a wind's record.
+
 Printed: one row per record (operation, true severity, the speed's variation over the record,
 the domain, verdict, estimate and 95 % interval; or "not judged" with the diagnosis's reason),
 then the mean absolute severity error over the cracked records and the false alarms among the
@@ -31,6 +35,7 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import math
 import tempfile
 import time
 import warnings
@@ -58,6 +63,32 @@ def _profile(path: Path, kind: str, duration: float, rotor_hz: float, torque: fl
         w.writerow(["time_s", "rotor_speed_hz", "input_torque_nm"])
         w.writerows((f"{a:.4f}", f"{b:.9f}", f"{torque:.6g}") for a, b in zip(t, speed))
     return str(path)
+
+
+def steadiest(ds, limit: float) -> tuple[float, float]:
+    """(t0, t1) [s]: the longest stretch of a run whose rotor speed, over quarter-revolution cells, varies by at most
+    ``limit`` ((max - min) / mean), from the simulation's rotor angle."""
+    t, rev = ds["time"].values, ds["rotor_angle"].values
+    edges = np.arange(math.ceil(4 * rev[0]), math.floor(4 * rev[-1]) + 1) / 4
+    te = np.interp(edges, rev, t)
+    v = 0.25 / np.diff(te)
+    best, i = (0, 0), 0
+    for j in range(v.size):  # a few hundred cells: the plain scan will do
+        while np.ptp(v[i:j + 1]) / v[i:j + 1].mean() > limit:
+            i += 1
+        if j + 1 - i > best[1] - best[0]:
+            best = (i, j + 1)
+    return float(te[best[0]]), float(te[best[1]])
+
+
+def between(signal, t0: float, t1: float):
+    """The samples of ``signal`` from t0 to t1 [s]."""
+    from geardiag.io.signals import Signal
+
+    a = max(0, math.ceil((t0 - signal.start) * signal.sample_rate))
+    b = int((t1 - signal.start) * signal.sample_rate)
+    return Signal(signal.samples[a:b], signal.sample_rate, signal.name, signal.unit,
+                  start=signal.start + a / signal.sample_rate)
 
 
 def records(duration: float, folder: Path, swing: float = 0.03, only: str | None = None,
@@ -113,6 +144,9 @@ def main() -> None:
     ap.add_argument("--ring-limit", type=float, default=None, metavar="PCT",
                     help="a probe: judge a housing accelerometer's record up to this speed variation [%%] instead of "
                          "geardiag.condition.RING_MAX_VARIATION (what the limit guards against, measured)")
+    ap.add_argument("--steadiest", type=float, default=None, metavar="PCT",
+                    help="diagnose only the longest stretch of each record whose speed varies by at most PCT %% "
+                         "(quarter-revolution cells), as a user would cut a steady stretch out of a wind's record")
     ap.add_argument("--healthy", type=int, default=10, help="how many healthy records to judge (at most 10)")
     ap.add_argument("--steady-healthy", action="store_true",
                     help="six more healthy sines and ramps of other periods, phases and swings instead of the "
@@ -154,6 +188,13 @@ def main() -> None:
         tacho = None if args.no_tacho else Tacho(dataset_channel(ds, f"tacho:{shaft}"), shaft,
                                                  60 if shaft == "generator" else 1,
                                                  dataset_channel(ds, "tacho:rotor") if phase else None)
+        if args.steadiest is not None:
+            start, end = steadiest(ds, args.steadiest / 100)
+            signal = between(signal, start, end)
+            if tacho is not None:
+                tacho = dataclasses.replace(tacho, signal=between(tacho.signal, start, end),
+                                            phase=None if tacho.phase is None else between(tacho.phase, start, end))
+            print(f"  the steadiest stretch: {start:.1f}-{end:.1f} s", flush=True)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")

@@ -471,7 +471,9 @@ RING_MAX_VARIATION = 0.08
 """The most a record's speed may vary, (max - min) / mean, for a ring accelerometer's windowed averages to be judged
 in the order domain. Measured (docs/operating.md, 10 dB, a fine tachometer with the rotor's mark): the +/- 3 % sine
 and ramp (5.7-6.0 %) read right with no false alarm; turbulent winds (14.8-45 %) did not: the model grid swept as
-the record was is not monotone in the crack there, and a healthy wind of 14.9 % was called cracked (0.49)."""
+the record was is not monotone in the crack there, and a healthy wind of 14.9 % was called cracked (0.49). The limit
+is on the speed, which is what the record shows, and does not make a wind readable: a wind's 21 s stretch within it
+(5.8 %) read a crack of 0.45 as 0.000 [0, 0.023] all the same."""
 
 
 def check_ring_reading(conditioned: Conditioned, quantity: str, knows_origin: bool) -> None:
@@ -491,7 +493,8 @@ def check_ring_reading(conditioned: Conditioned, quantity: str, knows_origin: bo
         raise SignalError("record", f"speed varying {100 * conditioned.variation:.3g} %",
                           f"is beyond the {100 * RING_MAX_VARIATION:g} % up to which {quantity}'s windowed averages "
                           "are judged at a varying speed (docs/operating.md: a turbulent wind gave a false alarm "
-                          "there); diagnose a steadier stretch of the record, or a model channel")
+                          "there, and a steady stretch cut from one did not read right either); diagnose a record of "
+                          "a slow drift, or a model channel")
 
 
 def condition(signal: Signal, drivetrain: Drivetrain, *, resolution_hz: float, top_hz: float,
