@@ -2,13 +2,14 @@
 
     .venv/bin/python benchmarks/bench_varspeed_diagnosis.py [--duration 62] [--snr 10] [--workers 2]
         [--quantity contact_force:sun-planet_1] [--no-tacho] [--cache DIR] [--steady-healthy]
-        [--like-record] [--ring-limit PCT] [--steadiest PCT] [--healthy 10]
+        [--like-record] [--ring-limit PCT] [--steadiest PCT] [--healthy 10] [--torque-law LAW] [--why]
 
 Records: kumar-roy-2022 as built in (Fox-Goodwin, dt = 5e-6 s, 2 % mesh damping, contact loss
 on, from the static state), ``--duration`` s of which the first 2 s are discarded, at four kinds of
 operation: a turbulent wind (mean 7.7 m/s, region 2) of turbulence intensity 0.1 and 0.2; a
 +/- 3 % sine of the rotor speed (period 20 s) and a -3 % -> +3 % ramp over the record (SCADA-like
-CSV profiles at constant input torque). Sun crack 0.17 and 0.45 on each, and ten healthy records
+CSV profiles at constant input torque, which their cases state: ``[operating] torque_law = "constant"``,
+``--torque-law``). Sun crack 0.17 and 0.45 on each, and ten healthy records
 (the sine and the ramp twice each with other noise seeds, then winds of seeds 1, 2, ... alternating
 TI 0.2 and 0.1; a wind that drives the rotor above rated speed, where region 2 ends, is
 skipped; with ``--steady-healthy`` six more sines and ramps of other periods, phases and
@@ -92,7 +93,7 @@ def between(signal, t0: float, t1: float):
 
 
 def records(duration: float, folder: Path, swing: float = 0.03, only: str | None = None,
-            steady_healthy: bool = False):
+            steady_healthy: bool = False, torque_law: str = "constant"):
     """(label, case) of every record: cracked on each operation, then the ten healthy ones."""
     from geardiag.io.config import load_case
     from geardiag.params import Fault, Wind
@@ -108,7 +109,7 @@ def records(duration: float, folder: Path, swing: float = 0.03, only: str | None
             return dataclasses.replace(op, wind=Wind(turbulence_intensity=float(kind[4:]), seed=seed))
         path = folder / f"{kind.replace(':', '_')}.csv"
         return dataclasses.replace(op, speed_profile=_profile(path, kind, duration, op.rotor_speed, op.input_torque,
-                                                               swing))
+                                                               swing), torque_law=torque_law)
 
     out = []
     for kind in ("wind0.1", "wind0.2", "sine", "ramp"):
@@ -147,7 +148,12 @@ def main() -> None:
     ap.add_argument("--steadiest", type=float, default=None, metavar="PCT",
                     help="diagnose only the longest stretch of each record whose speed varies by at most PCT %% "
                          "(quarter-revolution cells), as a user would cut a steady stretch out of a wind's record")
+    ap.add_argument("--torque-law", default="constant", choices=("constant", "speed-squared"),
+                    help="the [operating] torque_law the sine and ramp records' cases state (their profiles hold a "
+                         "constant torque; speed-squared measures the default law against them)")
     ap.add_argument("--healthy", type=int, default=10, help="how many healthy records to judge (at most 10)")
+    ap.add_argument("--why", action="store_true",
+                    help="print under each row the sun's reason, its evidence count and lines used")
     ap.add_argument("--steady-healthy", action="store_true",
                     help="six more healthy sines and ramps of other periods, phases and swings instead of the "
                          "healthy winds (a housing accelerometer judges no record beyond an 8 %% swing)")
@@ -168,7 +174,8 @@ def main() -> None:
     print(f"{'operation':9} {'true':>5} {'var %':>6} {'domain':6} {'verdict':28} {'estimate':>8}  interval   "
           f"[sim s, diag s]", flush=True)
     healthy = 0
-    for kind, level, seed, case in records(args.duration, folder, args.swing, args.only, args.steady_healthy):
+    for kind, level, seed, case in records(args.duration, folder, args.swing, args.only, args.steady_healthy,
+                                             args.torque_law):
         if not level and healthy == min(args.healthy, 10):
             break
         t0 = time.perf_counter()
@@ -211,6 +218,9 @@ def main() -> None:
         print(f"{kind:9} {level:5.2f} {100 * var if var is not None else float('nan'):6.2f} "
               f"{d.domain['domain']:6} {d.verdict[:28]:28} {d.severity_estimate:8.3f}  [{low:.3f}, {high:.3f}]"
               f"   [{t1 - t0:.0f}, {t2 - t1:.0f}]", flush=True)
+        if args.why:
+            print(f"  sun: {d.gear.reason}; {d.gear.evidence_count} fault line(s) of {d.gear.lines_used} used",
+                  flush=True)
         if level:
             errors.append(abs(d.severity_estimate - level))
             top = math.inf if math.isnan(high) else high  # NaN: the interval reaches beyond the grid

@@ -275,6 +275,25 @@ def test_a_turbines_grid_gives_the_rotor_the_torque_that_keeps_it_on_the_records
     assert np.sqrt(np.mean((law - wind.input_torque) ** 2)) > 0.05 * wind.input_torque.mean()
 
 
+def test_a_grid_without_a_rotor_loads_the_records_speed_by_the_cases_torque_law():
+    """``[operating] torque_law``: T0 (f / f_mean)^2 by default, T0 throughout when the case says "constant"."""
+    import dataclasses
+
+    from geardiag.diagnose.grid import record_profile, record_torque
+
+    t = np.linspace(0.0, 20.0, 81)
+    f = 0.3 * (1 + 0.03 * np.sin(2 * np.pi * t / 20.0))
+    square = record_profile(CASE, (t, f), 0.3, 2.0)
+    held = dataclasses.replace(CASE, operating=dataclasses.replace(CASE.operating, torque_law="constant"))
+    constant = record_profile(held, (t, f), 0.3, 2.0)
+    np.testing.assert_array_equal(square.rotor_speed, constant.rotor_speed)
+    np.testing.assert_allclose(square.input_torque, 2.5e5 * (square.rotor_speed / 0.3) ** 2, rtol=1e-12)
+    assert square.input_torque.max() / square.input_torque.min() > 1.12  # (1.03 / 0.97)^2 on the record's part
+    np.testing.assert_array_equal(constant.input_torque, 2.5e5)
+    assert "constant input torque" in constant.source and "constant" in record_torque(held.operating)
+    assert "speed-squared input torque" in square.source
+
+
 @pytest.mark.parametrize(("quantity", "follows"), [("acceleration:housing", True),
                                                    ("contact_force:sun-planet_1", False)])
 def test_only_an_accelerometer_grid_follows_a_varying_records_speed(tmp_path, monkeypatch, quantity, follows):

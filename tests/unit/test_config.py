@@ -81,6 +81,8 @@ BAD = [
     ("drivetrain.shafts.3.stiffness_nm_per_rad", 0.0, "drivetrain.shafts[3].stiffness_nm_per_rad", "> 0"),
     ("operating.rotor_speed_hz", -0.3, "operating.rotor_speed_hz", "> 0"),
     ("operating.rotor_speed_hz", "fast", "operating.rotor_speed_hz", "number"),
+    ("operating.torque_law", "cubic", "operating.torque_law", "'speed-squared', 'constant'"),
+    ("operating.torque_law", 2, "operating.torque_law", "string"),
     ("simulation.method", "euler", "simulation.method", "houbolt"),
     ("simulation.dt_s", 0.0, "simulation.dt_s", "> 0"),
     ("simulation.keep", ["pressure"], "simulation.keep", "contact_force"),
@@ -99,6 +101,16 @@ def test_bad_input_names_field_value_and_remedy(path, value, field, expected):
     assert err.field == field
     assert expected in err.expected
     assert field in str(err)
+
+
+def test_a_torque_law_is_refused_beside_a_rotor_that_sets_its_own_torque():
+    data = copy.deepcopy(reference_dict())
+    data["operating"].update(torque_law="constant", wind={"turbulence_intensity": 0.1})
+    with pytest.raises(ParameterError, match=r"operating.torque_law = 'constant': must be omitted with an "
+                                             r"\[operating.wind\] table"):
+        case_from_dict(data)
+    data["operating"]["torque_law"] = "speed-squared"  # the default, written out (a case shown and read again)
+    assert case_from_dict(data).operating.wind.turbulence_intensity == 0.1
 
 
 def test_contact_ratio_below_one_is_rejected():

@@ -260,6 +260,30 @@ def test_select_lines_leaves_out_coincident_leaky_and_uninformative_lines():
     assert "too weak" in sel.reasons[5]
 
 
+def test_select_lines_leaves_out_a_line_that_steps_up_at_one_case_and_stays_flat():
+    """(e): what the crack adds must grow at least half as fast as the severity (0.8 / 0.25 = 3.2: 1.6 times).
+
+    Line 3 steps to 0.3 at 0.25 and stays there (as orders 2353-4245 of a housing
+    accelerometer's sun averages did on one grid at a +/- 3 % sine); before (e), being the
+    strongest, it also left line 2 out as too weak. A line that grows as the crack does stays.
+    """
+    lines = tuple(features.FaultLine(j, j * 1.0, f"{j} f_sc", "fault") for j in (1, 2, 3, 4))
+    levels = [0.0, 0.25, 0.5, 0.8]
+    #                   j = 1      2      3     4
+    ratio = np.array([[0.00, 0.000, 0.05, 0.00],
+                      [0.10, 0.020, 0.30, 0.10],
+                      [0.20, 0.045, 0.31, 0.15],
+                      [0.35, 0.070, 0.30, 0.17]])  # line 4 grows 1.7 times: slower than the severity, enough
+    sel = feature.select_lines(lines, (), 0.1, levels, ratio)
+    assert sel.used == (1, 2, 4)
+    assert "does not keep growing" in sel.reasons[3] and "1.00 times from 0.25 to 0.8, at least 1.60" in sel.reasons[3]
+    flat = ratio.copy()
+    flat[:, 2] = [0.0, 0.3, 0.3, 0.3]
+    assert feature.select_lines(lines, (), 0.1, levels, flat).used == (1, 2, 4)
+    # no deeper case: no bound, and line 3, the strongest, leaves line 2 out as too weak (2 / 29.6 %)
+    assert feature.select_lines(lines, (), 0.1, levels[:2], ratio[:2]).used == (1, 3, 4)
+
+
 def test_a_natural_line_sweeps_a_band_in_the_order_domain_and_a_locked_one_stays(case):
     natural = Line(6.0, "f2n", "natural", (("f2n", 1),), 6.0)
     sideband = Line(16.0, "f1m - f2n", "natural sideband", (("f1m", 1), ("f2n", -1)), -6.0)

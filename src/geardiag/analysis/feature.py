@@ -80,6 +80,9 @@ CONTRAST = 2.0
 """A line is informative when the model's amplitude at REFERENCE_LEVEL is at least this times its healthy one."""
 RELATIVE_STRENGTH = 0.1
 """... and at least this fraction of the model's strongest fault line at that level."""
+GROWTH_FRACTION = 0.5
+"""... and what the crack adds to it grows from REFERENCE_LEVEL to the grid's deepest level at least this
+fraction as much as the severity does (:func:`select_lines` (e))."""
 POSITION_SPREAD = 5.0
 """Multiple of 1 / (pi A / r) bins a detected line's peak may lie off j f_rep (:func:`position_tolerance`)."""
 POSITION_FLOOR = 0.15
@@ -199,7 +202,18 @@ def select_lines(
     that at the reference level and every deeper one: what a deeper crack does not keep is
     not the fault's), is below
     RELATIVE_STRENGTH times the most the crack adds to any line left by (a) and (c) that
-    passes the contrast test (it would only add noise). ``model_ratio`` is the model's line amplitude over
+    passes the contrast test and (e) (it would only add noise); or (e) what the crack adds to
+    it does not keep growing with the crack: from REFERENCE_LEVEL to the grid's deepest level
+    it grows by less than GROWTH_FRACTION (half, the factor 2 of CONTRAST) of the severity's own
+    growth (0.8 / 0.25 = 3.2 on the default grid: a line that grows at least 1.6 times). A
+    crack's lines grow at least as the severity: with the tooth's stiffness loss, on the
+    reference sun 4.1 times from 0.25 to 0.8 (the mesh table's RMS loss), its comb's lines
+    in the order domain 4.2 times (median of the orders below 500 of four grids, 4.2-4.7); a
+    line that steps up at one grid case and stays flat (one grid case of a housing
+    accelerometer's record at a +/- 3 % sine raised orders 2353-4245 of the sun's averages,
+    2.7-4.9 kHz, from 0.07 to 0.23 of the reference at 0.25 and left them there up to 0.8:
+    growth 1.0) is something of the grid's operation, not the crack, and it read the healthy
+    record of that sine as a crack of 0.18 (docs/operating.md). ``model_ratio`` is the model's line amplitude over
     its mesh amplitude, shape (levels, comb index - 1). With ``measured`` and
     ``leakage`` (the signal's comb amplitudes and :meth:`CombReading.leakage`, index
     j - 1), (c) a line onto which a detected peak off the comb may leak more than
@@ -246,14 +260,19 @@ def select_lines(
                                     f"{leakage[i] / measured[i]:.0%} of the line)")
     left = [ln for ln in lines if ln.harmonic not in reasons]
     contrasted = [ln for ln in left if ratio[ref, ln.harmonic - 1] >= CONTRAST * ratio[healthy, ln.harmonic - 1]]
-    strongest = max((added[ln.harmonic - 1] for ln in contrasted), default=0.0)
+    growth, least_growth = _growth(levels, ratio, healthy, ref)
+    strongest = max((added[ln.harmonic - 1] for ln in contrasted if growth[ln.harmonic - 1] >= least_growth),
+                    default=0.0)
     used = []
-    for ln in left:  # (b): the model says whether the line is worth reading
+    for ln in left:  # (b) and (e): the model says whether the line is worth reading
         i = ln.harmonic - 1
         r_ref, r_0 = float(ratio[ref, i]), float(ratio[healthy, i])
         if not r_ref >= CONTRAST * r_0:
             reasons[ln.harmonic] = (f"model: the healthy drivetrain has this line too ({r_0:.3g} of the reference "
                                     f"line, {r_ref:.3g} at crack {levels[ref]:g})")
+        elif not growth[i] >= least_growth:
+            reasons[ln.harmonic] = (f"model: what the crack adds does not keep growing with it ({growth[i]:.2f} times "
+                                    f"from {levels[ref]:g} to {levels.max():g}, at least {least_growth:.2f} needed)")
         elif not added[i] >= RELATIVE_STRENGTH * strongest:
             reasons[ln.harmonic] = f"model: too weak to matter ({added[i] / strongest:.1%} of the strongest fault line)"
         else:
@@ -261,6 +280,23 @@ def select_lines(
     if floor is not None and mesh_amplitude is not None:
         used = _least_noisy(used, added, np.asarray(floor, dtype=float), float(mesh_amplitude), reasons)
     return LineSelection(tuple(lines), tuple(used), reasons)
+
+
+def _growth(levels: np.ndarray, ratio: np.ndarray, healthy: int, ref: int) -> tuple[np.ndarray, float]:
+    """(e) of :func:`select_lines`: each line's growth of what the crack adds, and the least a line may have.
+
+    The growth is what the crack adds at the grid's deepest level over what it adds at ``ref``
+    (infinite where it adds nothing at ``ref``: (b) judges such a line); the least is
+    GROWTH_FRACTION of the levels' own ratio. A grid with no level deeper than ``ref`` sets
+    no bound (least 0).
+    """
+    deepest = int(np.argmax(levels))
+    added = np.sqrt(np.maximum(ratio[[ref, deepest]] ** 2 - ratio[healthy] ** 2, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        growth = np.where(added[0] > 0, added[1] / added[0], np.inf)
+    if not levels[deepest] > levels[ref] > 0:
+        return growth, 0.0
+    return growth, GROWTH_FRACTION * float(levels[deepest] / levels[ref])
 
 
 def _least_noisy(used: list[int], added: np.ndarray, floor: np.ndarray, mesh_amplitude: float,

@@ -43,7 +43,7 @@ from geardiag.operating import OperatingProfile, equivalent_inertia, profile_sta
 from geardiag.params import Case, Damping, OperatingPoint, Tachometer
 
 __all__ = ["DEFAULT_LEVELS", "GRID_DISCARD_S", "GRID_MIN_RECORD_S", "grid_speed", "steady_record", "grid_cases",
-           "default_cache", "lead_in", "record_profile", "record_operation",
+           "default_cache", "lead_in", "record_profile", "record_torque", "record_operation",
            "run_grid", "gear_grid", "ModelReference", "model_orders", "model_reference"]
 
 DEFAULT_LEVELS = (0.0, 0.05, 0.1, 0.15, 0.25, 0.35, 0.5, 0.65, 0.8)
@@ -170,19 +170,32 @@ def record_profile(case: Case, history: tuple[np.ndarray, np.ndarray], rotor_hz:
       simulated wind this is the aerodynamic torque itself (docs/operating.md: at the record's
       exact speed the law below put a TI 0.1 wind's healthy grid case 15 times further from
       the record's sun averages than a crack of 0.17 moves them; this law, 0.006 times).
-    - Otherwise the torque follows T0 (f / ``rotor_hz``)^2, with T0 the case's input torque at
-      the mean speed.
+    - Otherwise the torque follows the case's ``torque_law``
+      (:attr:`geardiag.params.OperatingPoint.torque_law`) about its input torque T0: T0 (f /
+      ``rotor_hz``)^2 (``"speed-squared"``, the default) or T0 (``"constant"``). On the +/- 3 %
+      sine and ramp records of ``benchmarks/bench_varspeed_diagnosis.py``, which ran at a
+      constant torque, the square law read the housing accelerometer's crack 0.05 low at 60 dB
+      (docs/operating.md, "The load a case without a rotor states").
     """
     t, f = lead_in(*(np.asarray(a, dtype=float) for a in history), discard)
     source = f"the record's speed, {f.min():.4g}-{f.max():.4g} Hz"
-    wind = case.operating.wind
-    if wind is None:
-        return OperatingProfile(t, f, case.operating.input_torque * (f / rotor_hz) ** 2, source=source)
+    op = case.operating
+    if op.wind is None:
+        scale = (f / rotor_hz) ** 2 if op.torque_law == "speed-squared" else np.ones_like(f)
+        return OperatingProfile(t, f, op.input_torque * scale, source=f"{source}, {record_torque(op)}")
+    wind = op.wind
     _, gain = region2_law(wind)
     inertia = equivalent_inertia(torsional_model(case.drivetrain, case.operating))
     acceleration = profile_state(OperatingProfile(t, f, np.zeros_like(f)), t).acceleration  # [rev/s^2]
     torque = gain * (2 * np.pi * f) ** 2 + inertia * 2 * np.pi * acceleration
-    return OperatingProfile(t, f, torque, source=source + ", region-2 generator and the rotor's torque balance")
+    return OperatingProfile(t, f, torque, source=f"{source}, {record_torque(op)}")
+
+
+def record_torque(op: OperatingPoint) -> str:
+    """How :func:`record_profile` loads a grid that follows a record's speed, in words."""
+    if op.wind is not None:
+        return "the torque of the region-2 generator and the rotor's torque balance"
+    return f"{op.torque_law} input torque about {op.input_torque:.4g} N m"
 
 
 def lead_in(t: np.ndarray, f: np.ndarray, lead: float) -> tuple[np.ndarray, np.ndarray]:

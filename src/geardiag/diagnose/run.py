@@ -40,6 +40,7 @@ from geardiag.diagnose.grid import (
     grid_cases,
     grid_speed,
     record_operation,
+    record_torque,
     run_grid,
     steady_record,
 )
@@ -509,8 +510,8 @@ def diagnose(
     result = evaluate(signal, case, quantity, speed, grid, combs=readable_combs, kind=kind, unchecked=unchecked,
                       speed_range=conditioned.speed_range)
     sim = cases[0].simulation
-    at = (f"the record's speed in time ({cases[0].operating.speed_profile or 'its own operation'})"
-          if operating is not None else f"{grid_speed(speed.rotor_hz):g} Hz")
+    at = (f"the record's speed in time ({cases[0].operating.speed_profile or 'its own operation'}), "
+          f"{record_torque(case.operating)}" if operating is not None else f"{grid_speed(speed.rotor_hz):g} Hz")
     how = ("as the record was simulated" if like_record else "steady state") + (
         f": from {sim.initial}, {sim.duration - sim.discard:g} s recorded at {at}")
     return replace(result, grid=how, reasons=result.reasons + (conditioned.note,), domain=conditioned.as_dict())

@@ -10,7 +10,11 @@ from dataclasses import dataclass, field
 
 from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive
 
-__all__ = ["PowerCoefficient", "Wind", "OperatingPoint"]
+__all__ = ["PowerCoefficient", "Wind", "OperatingPoint", "TORQUE_LAWS"]
+
+TORQUE_LAWS = ("speed-squared", "constant")
+"""How the input torque follows the speed where a record's speed varies and its torque is not
+measured (:attr:`OperatingPoint.torque_law`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,12 +127,21 @@ class OperatingPoint:
     taken as the reader is given it), or ``wind``, a synthetic wind driving the rotor
     (:class:`Wind`); at most one of them. ``input_torque`` None: not known (a baseline
     comparison needs only the speed; the torsional model refuses it).
+
+    ``torque_law`` is how the input torque follows the speed of a machine whose record shows
+    only its speed: the model grid that follows a varying-speed record gives its cases that
+    torque (:func:`geardiag.diagnose.grid.record_profile`). ``"speed-squared"`` (the default),
+    T0 (f / f_mean)^2 about ``input_torque`` T0 at the record's mean speed f_mean: a generator
+    below rated, a fan or a pump; ``"constant"``, T0 throughout: a rig's brake or a load held at
+    constant torque. A case with an ``[operating.wind]`` table has a rotor whose torque follows
+    from its wind and the region-2 generator, so only the default is accepted with one.
     """
 
     rotor_speed: float = field(metadata=_key("rotor_speed", "rotor_speed_hz", unit="Hz"))
     input_torque: float | None = field(default=None, metadata=_key("input_torque", "input_torque_nm", unit="N m"))
     speed_profile: str | None = field(default=None, metadata=_key("speed_profile"))
     wind: Wind | None = field(default=None, metadata=_key("wind"))
+    torque_law: str = field(default="speed-squared", metadata=_key("torque_law"))
 
     def __post_init__(self):
         _positive(self, "rotor_speed")
@@ -139,3 +152,8 @@ class OperatingPoint:
                "must be omitted or the path of a CSV file (time_s, rotor_speed_hz, input_torque_nm)")
         _check(self, "speed_profile", self.wind is None or self.speed_profile is None,
                "cannot be given together with an [operating.wind] table: the operation follows one of them")
+        _check(self, "torque_law", self.torque_law in TORQUE_LAWS,
+               f"must be one of {', '.join(map(repr, TORQUE_LAWS))} (how the input torque follows the speed)")
+        _check(self, "torque_law", self.wind is None or self.torque_law == TORQUE_LAWS[0],
+               "must be omitted with an [operating.wind] table: the rotor's torque follows its wind and the "
+               "region-2 generator")
