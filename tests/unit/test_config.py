@@ -106,8 +106,8 @@ def test_bad_input_names_field_value_and_remedy(path, value, field, expected):
 def test_a_torque_law_is_refused_beside_a_rotor_that_sets_its_own_torque():
     data = copy.deepcopy(reference_dict())
     data["operating"].update(torque_law="constant", wind={"turbulence_intensity": 0.1})
-    with pytest.raises(ParameterError, match=r"operating.torque_law = 'constant': must be omitted with an "
-                                             r"\[operating.wind\] table"):
+    with pytest.raises(ParameterError, match=r"operating.torque_law = 'constant': must be omitted or "
+                                             r"'speed-squared' with an \[operating.wind\] table"):
         case_from_dict(data)
     data["operating"]["torque_law"] = "speed-squared"  # the default, written out (a case shown and read again)
     assert case_from_dict(data).operating.wind.turbulence_intensity == 0.1

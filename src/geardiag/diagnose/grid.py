@@ -174,8 +174,9 @@ def record_profile(case: Case, history: tuple[np.ndarray, np.ndarray], rotor_hz:
       (:attr:`geardiag.params.OperatingPoint.torque_law`) about its input torque T0: T0 (f /
       ``rotor_hz``)^2 (``"speed-squared"``, the default) or T0 (``"constant"``). On the +/- 3 %
       sine and ramp records of ``benchmarks/bench_varspeed_diagnosis.py``, which ran at a
-      constant torque, the square law read the housing accelerometer's crack 0.05 low at 60 dB
-      (docs/operating.md, "The load a case without a rotor states").
+      constant torque, the housing accelerometer's mean absolute severity error was 0.034 at
+      60 dB under the square law and 0.018 under their own (docs/operating.md, "The load a
+      case without a rotor states").
     """
     t, f = lead_in(*(np.asarray(a, dtype=float) for a in history), discard)
     source = f"the record's speed, {f.min():.4g}-{f.max():.4g} Hz"
@@ -183,8 +184,7 @@ def record_profile(case: Case, history: tuple[np.ndarray, np.ndarray], rotor_hz:
     if op.wind is None:
         scale = (f / rotor_hz) ** 2 if op.torque_law == "speed-squared" else np.ones_like(f)
         return OperatingProfile(t, f, op.input_torque * scale, source=f"{source}, {record_torque(op)}")
-    wind = op.wind
-    _, gain = region2_law(wind)
+    _, gain = region2_law(op.wind)
     inertia = equivalent_inertia(torsional_model(case.drivetrain, case.operating))
     acceleration = profile_state(OperatingProfile(t, f, np.zeros_like(f)), t).acceleration  # [rev/s^2]
     torque = gain * (2 * np.pi * f) ** 2 + inertia * 2 * np.pi * acceleration

@@ -155,5 +155,5 @@ class OperatingPoint:
         _check(self, "torque_law", self.torque_law in TORQUE_LAWS,
                f"must be one of {', '.join(map(repr, TORQUE_LAWS))} (how the input torque follows the speed)")
         _check(self, "torque_law", self.wind is None or self.torque_law == TORQUE_LAWS[0],
-               "must be omitted with an [operating.wind] table: the rotor's torque follows its wind and the "
-               "region-2 generator")
+               f"must be omitted or {TORQUE_LAWS[0]!r} with an [operating.wind] table: the rotor's torque follows "
+               "its wind and the region-2 generator")
