@@ -243,8 +243,8 @@ def select_lines(
     # what the crack adds to each line: at the reference level, as far as every deeper level of the grid keeps it
     # (a line that one case raises and the deeper cracks do not is no fault line: one grid case of a swept record
     # raised the top orders of a housing accelerometer's averages by a third, the cases at 0.15 and 0.35 did not)
-    deeper = levels >= levels[ref]
-    added = np.min(np.sqrt(np.maximum(ratio[deeper] ** 2 - ratio[healthy] ** 2, 0.0)), axis=0)
+    by_level = np.sqrt(np.maximum(ratio ** 2 - ratio[healthy] ** 2, 0.0))  # what the crack adds, at each level
+    added = np.min(by_level[levels >= levels[ref]], axis=0)
     reasons: dict[int, str] = {}
     for ln in lines:  # (a) and (c): the signal cannot show this line as the crack's
         i = ln.harmonic - 1
@@ -260,7 +260,7 @@ def select_lines(
                                     f"{leakage[i] / measured[i]:.0%} of the line)")
     left = [ln for ln in lines if ln.harmonic not in reasons]
     contrasted = [ln for ln in left if ratio[ref, ln.harmonic - 1] >= CONTRAST * ratio[healthy, ln.harmonic - 1]]
-    growth, least_growth = _growth(levels, ratio, healthy, ref)
+    growth, least_growth = _growth(levels, by_level, ref)
     strongest = max((added[ln.harmonic - 1] for ln in contrasted if growth[ln.harmonic - 1] >= least_growth),
                     default=0.0)
     used = []
@@ -282,18 +282,19 @@ def select_lines(
     return LineSelection(tuple(lines), tuple(used), reasons)
 
 
-def _growth(levels: np.ndarray, ratio: np.ndarray, healthy: int, ref: int) -> tuple[np.ndarray, float]:
+def _growth(levels: np.ndarray, by_level: np.ndarray, ref: int) -> tuple[np.ndarray, float]:
     """(e) of :func:`select_lines`: each line's growth of what the crack adds, and the least a line may have.
 
-    The growth is what the crack adds at the grid's deepest level over what it adds at ``ref``
+    The growth is what the crack adds (``by_level``, per level and line) at the grid's deepest
+    level over what it adds at ``ref``
     (infinite where it adds nothing at ``ref``: (b) judges such a line); the least is
     GROWTH_FRACTION of the levels' own ratio. A grid with no level deeper than ``ref`` sets
     no bound (least 0).
     """
     deepest = int(np.argmax(levels))
-    added = np.sqrt(np.maximum(ratio[[ref, deepest]] ** 2 - ratio[healthy] ** 2, 0.0))
+    at_ref, at_deepest = by_level[ref], by_level[deepest]
     with np.errstate(divide="ignore", invalid="ignore"):
-        growth = np.where(added[0] > 0, added[1] / added[0], np.inf)
+        growth = np.where(at_ref > 0, at_deepest / at_ref, np.inf)
     if not levels[deepest] > levels[ref] > 0:
         return growth, 0.0
     return growth, GROWTH_FRACTION * float(levels[deepest] / levels[ref])
