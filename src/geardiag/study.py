@@ -158,8 +158,9 @@ def swing_profile(path: Path, case: Case, duration: float, swing: float) -> Path
 
 def study_cases(case: Case, levels: Sequence[float] = DEFAULT_LEVELS, duration: float | None = DEFAULT_DURATION,
                 profile: Path | None = None) -> tuple[Case, ...]:
-    """One case per crack level (0 = healthy), each as ``case`` otherwise; with ``profile`` (a speed-profile CSV)
-    the most cracked level again at that varying speed, last."""
+    """One case per crack level (0 = healthy), each as ``case`` otherwise; with ``profile`` (a speed-profile CSV
+    at a constant input torque, :func:`swing_profile`) the most cracked level again at that varying speed, last,
+    its ``torque_law`` "constant"."""
     if len(levels) == 0:
         raise ParameterError("crack_levels", list(levels), "needs at least one level, e.g. 0,0.1,0.3")
     if len(set(levels)) != len(levels):
@@ -171,10 +172,10 @@ def study_cases(case: Case, levels: Sequence[float] = DEFAULT_LEVELS, duration: 
     for level in levels:
         cracked = case.with_fault("sun", "crack", None if level == 0 else level)
         out.append(dataclasses.replace(cracked, simulation=sim))
-    if profile is not None:
+    if profile is not None:  # the profile holds the input torque constant (swing_profile), and the case says so
         worst = out[int(np.argmax(levels))]
-        out.append(dataclasses.replace(worst, operating=dataclasses.replace(worst.operating,
-                                                                            speed_profile=str(profile))))
+        out.append(dataclasses.replace(worst, operating=dataclasses.replace(worst.operating, speed_profile=str(profile),
+                                                                            torque_law="constant")))
     return tuple(out)
 
 

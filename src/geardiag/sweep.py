@@ -26,7 +26,9 @@ address it connects to that scheduler, whose workers must have geardiag installe
 
 from __future__ import annotations
 
+import ast
 import copy
+import functools
 import hashlib
 import itertools
 import json
@@ -57,8 +59,8 @@ from geardiag.model.torsional import modes
 from geardiag.params import Case
 from geardiag.pipeline import check_resources, simulate
 
-__all__ = ["Axis", "SweepSpec", "SweepReport", "read_sweep", "expand", "case_key", "run_cases", "sweep", "TASKS",
-           "dask_client", "CacheWarning"]
+__all__ = ["Axis", "SweepSpec", "SweepReport", "read_sweep", "expand", "case_key", "code_digest", "run_cases", "sweep",
+           "TASKS", "dask_client", "CacheWarning"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -257,15 +259,43 @@ def expand(spec: SweepSpec) -> list[tuple[dict[str, Any], Case]]:
 
 
 def case_key(case: Case, task: str, options: dict[str, Any] | None = None) -> str:
-    """Content hash of what a case's result depends on: the case, the task, its options, the version.
+    """Content hash of what a case's result depends on: the case, the task, its options, the code.
 
     The files a case names (a speed profile, an accelerometer's FRF) enter by their content,
     not their path: a study run again with another speed swing rewrites ``speed-profile.csv``
-    in place, and a key of the path alone would hand back the old swing's result.
+    in place, and a key of the path alone would hand back the old swing's result. The code
+    enters as the version and :func:`code_digest`: a cached summary is the simulation and
+    the analysis that read it, and a change to either (the windowed averages read at the
+    bins' centres, under one version number) must not hand back what the old code read.
     """
     files = [f"{path}: {_file_digest(path)}" for path in referenced_files(case)]
-    text = "\n".join([task, json.dumps(options or {}, sort_keys=True), __version__, dumps_case(case), *files])
+    text = "\n".join([task, json.dumps(options or {}, sort_keys=True), __version__, code_digest(), dumps_case(case),
+                      *files])
     return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+@functools.cache
+def code_digest() -> str:
+    """SHA-256 of geardiag's own source, by relative path: each ``.py`` file's syntax tree without its docstrings
+    and comments (what runs), each ``.toml`` file as it is (the built-in configurations)."""
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and p.is_file()):
+        digest.update(f"{path.relative_to(root).as_posix()}\n".encode())
+        digest.update(_code_of(path.read_bytes()) if path.suffix == ".py" else path.read_bytes())
+    return digest.hexdigest()
+
+
+def _code_of(source: bytes) -> bytes:
+    """A Python module's syntax tree with every docstring removed, as text."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
+                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()
 
 
 def referenced_files(case: Case) -> list[str]:

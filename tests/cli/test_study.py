@@ -92,6 +92,10 @@ def test_the_variable_speed_case_is_diagnosed_in_the_order_domain(study):
     assert profile[0] == "time_s,rotor_speed_hz,input_torque_nm"
     speeds = [float(line.split(",")[1]) for line in profile[1:]]
     assert max(speeds) / min(speeds) == pytest.approx(1.03 / 0.97, rel=1e-4)
+    torques = {line.split(",")[2] for line in profile[1:]}
+    varying = [store.case_of(store.read(p)) for p in (out / "cases").glob("*.nc")]
+    varying = [c for c in varying if c.operating.speed_profile]
+    assert len(torques) == 1 and [c.operating.torque_law for c in varying] == ["constant"]
 
 
 def test_every_section_is_present(study):

@@ -234,3 +234,23 @@ def test_a_case_key_follows_the_content_of_the_files_the_case_names(tmp_path):
     profile.unlink()
     assert sweep.case_key(case, "simulate") not in (first, sweep.case_key(base, "simulate"))
     assert sweep.referenced_files(case) == [str(profile)] and sweep.referenced_files(base) == []
+
+
+def test_a_case_key_follows_the_code(monkeypatch):
+    """A cached summary is the code's reading of a case: other code, other key (same version number); another
+    docstring or comment, the same key."""
+    from pathlib import Path
+
+    root = Path(sweep.__file__).resolve().parent
+    files = sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.suffix in (".py", ".toml"))
+    assert "analysis/planetary.py" in files and "configs/kumar-roy-2022.toml" in files
+    code = 'def f(x):\n    """Twice x."""\n    return 2 * x  # doubled\n'
+    assert sweep._code_of(code.encode()) == sweep._code_of(code.replace("Twice", "Two times").replace("# d", "# D")
+                                                               .encode())
+    assert sweep._code_of(code.encode()) != sweep._code_of(code.replace("2 * x", "3 * x").encode())
+    assert sweep._code_of(b'def f():\n    """Only a docstring."""\n') == sweep._code_of(b"def f():\n    pass\n")
+    assert len(sweep.code_digest()) == 64 and sweep.code_digest() == sweep.code_digest()
+    case = load_case("kumar-roy-2022")
+    first = sweep.case_key(case, "simulate")
+    monkeypatch.setattr(sweep, "code_digest", lambda: "0" * 64)
+    assert sweep.case_key(case, "simulate") != first

@@ -28,10 +28,11 @@ def test_gear_angles_follow_the_kinematics():
 
 
 def test_the_average_returns_the_gear_signal_seen_through_its_window():
-    """x = g(planet angle) while planet 1 passes the sensor: each segment's average is g, bin-averaged.
+    """x = g(planet angle) while planet 1 passes the sensor: each segment's average is g at the bins' centres.
 
-    Within 0.5 % of g's RMS overall; the zero-phase low-pass rings at the record's two ends,
-    which leaves up to 5 % in a few bins of the first and last segments (measured 4.9 %).
+    Measured: 1e-9 in the segments between the first and the last; the zero-phase low-pass
+    rings at the record's two ends, which leaves 2e-3 in the first segment and up to 6.2 % in a
+    few bins of the last (0.35 % of g's RMS over all eight).
     """
     fs, fc = 2000.0, 0.5
     t = np.arange(int(40 / fc * fs)) / fs  # 40 carrier revolutions
@@ -48,14 +49,38 @@ def test_the_average_returns_the_gear_signal_seen_through_its_window():
     averages = windowed_averages(g(angles[0]), fs, angles, weights, top_order=20)
     bins = averages.samples_per_rev
     assert bins == 64 and averages.averages.shape[1] == bins and averages.averages.shape[0] >= 3
-    edges = np.arange(bins + 1) / bins  # g averaged over each bin, the exact expectation
-    expected = (-np.cos(2 * np.pi * orders[0] * edges) / (2 * np.pi * orders[0])
-                + 0.5 * np.sin(2 * np.pi * orders[1] * edges) / (2 * np.pi * orders[1]))
-    expected = np.diff(expected) * bins
+    expected = g((np.arange(bins) + 0.5) / bins)
     error = averages.averages - expected
     assert np.sqrt(np.mean(error**2)) < 0.005 * np.sqrt(np.mean(expected**2))
-    assert np.max(np.abs(error)) < 0.06
+    assert np.max(np.abs(error[1:-1])) < 1e-6 and np.max(np.abs(error)) < 0.07
     assert averages.revolutions == pytest.approx(40 * 84 / 31, rel=1e-3)
+
+
+@pytest.mark.parametrize("fs", [2999.0, 3000.0, 3001.0, 3117.0])
+def test_the_sun_average_holds_no_line_of_the_sample_pattern(fs):
+    """Fewer samples than bins per revolution: between the mesh harmonics only the fault's line.
+
+    The sun turns 84 / 22 times per carrier revolution, so at 3 kHz and 0.4 rev/s of the carrier
+    it has 1,964 samples per revolution against 4,096 bins (top order 1,200). The record is
+    planet 1's view: mesh harmonics (orders 22 h of the sun up to 682, amplitudes 1 / h) and a line of
+    1e-2 at order 5. Placing each sample in the bin it falls in put lines between the mesh
+    harmonics that moved from one sample rate to the next (measured: up to 6e-3); reading
+    the bins at their centres leaves below 1e-4 anywhere from order 1 to 1,200.
+    """
+    fc, top = 0.4, 1200
+    carrier = fc * np.arange(int(60 / fc * fs)) / fs
+    planets = np.array([0.0, 1 / 3, 2 / 3])
+    angles = gear_angles(carrier, planets, "sun", teeth_ring=84, teeth_gear=22)
+    weights = planet_windows(carrier, planets, 0.0)
+    weights[1:] = 0.0
+    x = sum(np.cos(2 * np.pi * 22 * h * angles[0]) / h for h in (1, 2, 3, 5, 11, 17, 31))
+    x = x + 0.01 * np.sin(2 * np.pi * 5 * angles[0])
+    averages = windowed_averages(x, fs, angles, weights, top_order=top).mean
+    spectrum = np.abs(np.fft.rfft(averages)) * 2 / averages.size
+    orders = np.arange(1, top + 1)
+    assert spectrum[5] == pytest.approx(0.01, rel=0.01)
+    assert spectrum[22 * 17] == pytest.approx(1 / 17, rel=0.01)
+    assert np.max(spectrum[orders][(orders % 22 != 0) & (orders != 5)]) < 1e-4
 
 
 def test_a_record_too_short_for_three_segments_is_refused():

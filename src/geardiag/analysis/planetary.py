@@ -14,12 +14,14 @@ and each stretch is placed at the angle of the gear it informs on:
   (its rotation relative to the carrier, opposite in sense; any constant offset would do);
   only planet i's stretches inform on it.
 
-The average over many revolutions of that gear, per angle bin,
+The average over many revolutions of that gear, per angle bin b (of B per revolution),
 
 .. math::
-    \\bar x(\\beta_b) = \\frac{\\sum_k \\sum_i w_i(t_k)\\, x(t_k)\\, [\\beta_i(t_k) \\in b]}
-                         {\\sum_k \\sum_i w_i(t_k)\\, [\\beta_i(t_k) \\in b]},
+    \\bar x(\\beta_b) = \\frac{\\sum_r \\sum_i w_i\\, x\\, |_{\\beta_i = r + (b + 1/2) / B}}
+                         {\\sum_r \\sum_i w_i |_{\\beta_i = r + (b + 1/2) / B}},
 
+each planet's stretch read where its gear angle beta_i crosses the bin's centre in
+revolution r (a cubic spline of the record against beta_i, :func:`read_at_bins`),
 holds one revolution of the gear's own vibration, the carrier-rate modulation of the path
 divided out: a tooth fault of the gear repeats once per average, so its lines are the
 average's orders (:func:`geardiag.analysis.comb.average_comb`). The windows are Hann lobes of the carrier angle
@@ -52,22 +54,23 @@ References
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.interpolate
 import scipy.signal
 
 from geardiag.analysis.spectra import checked_samples
 from geardiag.errors import SignalError
 
-__all__ = ["planet_windows", "gear_angles", "WindowedAverages", "windowed_averages"]
+__all__ = ["planet_windows", "gear_angles", "WindowedAverages", "windowed_averages", "read_at_bins"]
 
 MIN_SEGMENTS = 3
 MAX_SEGMENTS = 8
 COVERAGE = 0.2
-"""A segment's average is usable when every angle bin holds at least this much window weight (in samples)."""
+"""A segment's average is usable when every angle bin holds at least this much window weight (one reading at the
+window's top adds 1)."""
 
 
 def planet_windows(carrier_rev: np.ndarray, planet_rev: np.ndarray, sensor_rev: float,
@@ -125,14 +128,21 @@ def windowed_averages(x, fs: float, angles: np.ndarray, weights: np.ndarray, top
     """The windowed synchronous averages of ``x`` [fs Hz] over K disjoint segments (module docstring).
 
     ``angles`` and ``weights`` (planets, samples) come from :func:`gear_angles` and
-    :func:`planet_windows` (only the planets to average over have nonzero weight);
-    ``top_order`` is the highest order to be read: the bins per revolution are the power of
-    two at least 2.5 times it (at least 32), and ``x`` is low-passed (8th-order Butterworth,
-    zero phase) at 0.4 of the bins per revolution times the gear's mean rate, so the orders up
-    to ``top_order`` pass and nothing folds onto them. More bins than that would leave bins
-    without samples in short records (a planet at 0.8 rev/s sampled at 25.6 kHz has 32,000
-    samples per revolution). K is the largest number of
-    segments (at most ``segments``) in which every bin gets weight; fewer than 3 is refused.
+    :func:`planet_windows` (only the planets to average over have nonzero weight; each planet's
+    angle strictly monotone); ``top_order`` is the highest order to be read: the bins per
+    revolution are the power of two at least 2.5 times it (at least 32), and ``x`` is
+    low-passed (8th-order Butterworth, zero phase) at 0.4 of the bins per revolution times the
+    gear's mean rate, so the orders up to ``top_order`` pass and nothing folds onto them.
+
+    Each planet's stretch is read at the bins' own angles: ``x`` as a function of that planet's
+    gear angle, a cubic spline through the samples, at (b + 1/2) / bins of every revolution,
+    weighted by its window interpolated there (:func:`read_at_bins`). Dropping each sample into
+    the bin it falls in instead reads a sample up to half a bin from the bin's angle, and which
+    samples fall where is a pattern of the sample rate: with fewer samples than bins per
+    revolution (a sun at 10 kHz and 0.3 Hz rotor speed: 8,730 samples, 16,384 bins) it put
+    lines into the averages that moved when the record was resampled at one sample per
+    revolution more (docs/operating.md). K is the largest number of segments (at most
+    ``segments``) in which every bin gets window weight; fewer than 3 is refused.
     """
     x = checked_samples(x, "x")
     angles = np.asarray(angles, dtype=float)
@@ -146,38 +156,55 @@ def windowed_averages(x, fs: float, angles: np.ndarray, weights: np.ndarray, top
     if cutoff < fs / 2:
         sos = scipy.signal.butter(8, cutoff, fs=fs, output="sos")
         x = scipy.signal.sosfiltfilt(sos, x)
-    bins = np.floor((angles % 1.0) * per_rev).astype(np.int64) % per_rev
-    samples_per_bin = fs / (rate * per_rev)  # window-weighted samples a bin gets per revolution, at most
-    for k in range(min(segments, int(revolutions)), MIN_SEGMENTS - 1, -1):
-        edges = np.linspace(0, x.size, k + 1).astype(int)
-        out, ok = np.empty((k, per_rev)), True
-        for s, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
-            w = weights[:, a:b].ravel()
-            num = np.bincount(bins[:, a:b].ravel(), weights=w * np.tile(x[a:b], weights.shape[0]), minlength=per_rev)
-            den = np.bincount(bins[:, a:b].ravel(), weights=w, minlength=per_rev)
-            if np.min(den) < COVERAGE * samples_per_bin:
-                ok = False
-                break
-            out[s] = num / den
-        if ok:
-            return WindowedAverages(out, per_rev, revolutions)
-    covered = _covering_length(bins, weights, per_rev, COVERAGE * samples_per_bin)
-    need = (f"at least {MIN_SEGMENTS * covered / fs:.3g} s" if covered is not None
-            else f"more than {MIN_SEGMENTS * x.size / fs:.3g} s")
+    counts = range(min(segments, int(revolutions)), MIN_SEGMENTS - 1, -1)
+    num = {k: np.zeros(k * per_rev) for k in counts}
+    den = {k: np.zeros(k * per_rev) for k in counts}
+    arrival = np.zeros(_ARRIVAL_CHUNKS * per_rev)  # window weight per bin in 1/64ths of the record, for the refusal
+    for angle, weight in zip(angles, weights):
+        if not np.any(weight > 0):
+            continue
+        bins, w, value, position = read_at_bins(x, angle, weight, per_rev)
+        for k in counts:
+            cell = np.minimum((position * k).astype(np.int64), k - 1) * per_rev + bins
+            num[k] += np.bincount(cell, weights=w * value, minlength=k * per_rev)
+            den[k] += np.bincount(cell, weights=w, minlength=k * per_rev)
+        cell = np.minimum((position * _ARRIVAL_CHUNKS).astype(np.int64), _ARRIVAL_CHUNKS - 1) * per_rev + bins
+        arrival += np.bincount(cell, weights=w, minlength=_ARRIVAL_CHUNKS * per_rev)
+    for k in counts:  # a bin read once per revolution at the window's top holds weight 1 per revolution
+        d = den[k].reshape(k, per_rev)
+        if np.min(d) >= COVERAGE:
+            return WindowedAverages(num[k].reshape(k, per_rev) / d, per_rev, revolutions)
+    covered = np.cumsum(arrival.reshape(_ARRIVAL_CHUNKS, per_rev), axis=0).min(axis=1) >= COVERAGE
+    need = (f"at least {MIN_SEGMENTS * (np.argmax(covered) + 1) / _ARRIVAL_CHUNKS * x.size / fs:.3g} s"
+            if covered.any() else f"more than {MIN_SEGMENTS * x.size / fs:.3g} s")
     raise SignalError("record", f"{x.size / fs:.3g} s",
                       f"covers {revolutions:.3g} revolutions of the gear, too few for {MIN_SEGMENTS} segment averages "
                       f"in which every angle is seen through the sensor's window: needs {need}")
 
 
-def _covering_length(bins: np.ndarray, weights: np.ndarray, per_rev: int, least: float, chunks: int = 64) -> int | None:
-    """Samples from the start after which every bin holds ``least`` window weight, to 1 / ``chunks``; None if never.
+_ARRIVAL_CHUNKS = 64
+"""The refusal's resolution: how long a record must be is said to 1/64 of the record."""
 
-    ``MIN_SEGMENTS`` times it is about the record the averages need (a segment must see every angle).
+
+def read_at_bins(x: np.ndarray, angle: np.ndarray, weight: np.ndarray,
+                 per_rev: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``x`` read where ``angle`` [rev] crosses the bin centres (b + 1/2) / ``per_rev`` with ``weight`` > 0.
+
+    Returns each reading's bin b, window weight (``weight`` interpolated linearly), value (a
+    cubic spline of ``x`` against ``angle``) and position in the record (0 at its first
+    sample, 1 at its end). ``angle`` must be strictly monotone, either way.
     """
-    total = np.zeros(per_rev)
-    edges = np.linspace(0, bins.shape[-1], chunks + 1).astype(int)
-    for a, b in itertools.pairwise(edges):
-        total += np.bincount(bins[:, a:b].ravel(), weights=weights[:, a:b].ravel(), minlength=per_rev)
-        if np.min(total) >= least:
-            return int(b)
-    return None
+    step = np.diff(angle)
+    if not (np.all(step > 0) or np.all(step < 0)):
+        raise SignalError("angles", "not monotone",
+                          "each planet's gear angle must increase (or decrease) at every sample")
+    position = np.arange(x.size) / max(x.size - 1, 1)
+    if step[0] < 0:
+        angle, x, weight, position = angle[::-1], x[::-1], weight[::-1], position[::-1]
+    j = np.arange(math.ceil(angle[0] * per_rev - 0.5), math.floor(angle[-1] * per_rev - 0.5) + 1)
+    at = (j + 0.5) / per_rev
+    w = np.interp(at, angle, weight)
+    keep = w > 0
+    j, at, w = j[keep], at[keep], w[keep]
+    value = scipy.interpolate.CubicSpline(angle, x)(at)
+    return j % per_rev, w, value, np.interp(at, angle, position)

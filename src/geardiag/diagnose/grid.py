@@ -175,8 +175,8 @@ def record_profile(case: Case, history: tuple[np.ndarray, np.ndarray], rotor_hz:
       ``rotor_hz``)^2 (``"speed-squared"``, the default) or T0 (``"constant"``). On the +/- 3 %
       sine and ramp records of ``benchmarks/bench_varspeed_diagnosis.py``, which ran at a
       constant torque, the housing accelerometer's mean absolute severity error was 0.034 at
-      60 dB under the square law and 0.018 under their own (docs/operating.md, "The load a
-      case without a rotor states").
+      60 dB under the square law and 0.018 under their own, before the windowed averages read
+      each bin at its own angle (docs/operating.md, "The load a case without a rotor states").
     """
     t, f = lead_in(*(np.asarray(a, dtype=float) for a in history), discard)
     source = f"the record's speed, {f.min():.4g}-{f.max():.4g} Hz"
