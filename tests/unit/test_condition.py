@@ -294,6 +294,25 @@ def test_a_grid_without_a_rotor_loads_the_records_speed_by_the_cases_torque_law(
     assert "speed-squared input torque" in square.source
 
 
+def test_a_grid_at_a_constant_speed_is_the_same_whatever_the_torque_law():
+    """A torque law says how the torque follows a varying speed; at the mean speed it says nothing.
+
+    So a record whose case holds a constant torque is read against the constant-speed grid's
+    own cases and cache (the study's varying-speed case used to simulate a second, identical grid).
+    """
+    import dataclasses
+
+    from geardiag.diagnose.grid import grid_cases
+    from geardiag.sweep import case_key
+
+    held = dataclasses.replace(CASE, operating=dataclasses.replace(CASE.operating, torque_law="constant"))
+    combs = gear_combs(CASE.drivetrain)[:1]
+    default, constant = (grid_cases(c, 0.3, (0.0, 0.2), combs) for c in (CASE, held))
+    assert {c.operating.torque_law for c in constant} == {"speed-squared"}
+    assert [case_key(c, "simulate", {}) for c in constant] == [case_key(c, "simulate", {}) for c in default]
+    assert case_key(held, "simulate", {}) != case_key(CASE, "simulate", {})  # the record's own case keeps its law
+
+
 @pytest.mark.parametrize(("quantity", "follows"), [("acceleration:housing", True),
                                                    ("contact_force:sun-planet_1", False)])
 def test_only_an_accelerometer_grid_follows_a_varying_records_speed(tmp_path, monkeypatch, quantity, follows):

@@ -41,6 +41,7 @@ from geardiag.io.profile import write_profile
 from geardiag.model.torsional import torsional_model
 from geardiag.operating import OperatingProfile, equivalent_inertia, profile_state, region2_law
 from geardiag.params import Case, Damping, OperatingPoint, Tachometer
+from geardiag.params.operating import TORQUE_LAWS
 
 __all__ = ["DEFAULT_LEVELS", "GRID_DISCARD_S", "GRID_MIN_RECORD_S", "grid_speed", "steady_record", "grid_cases",
            "default_cache", "lead_in", "record_profile", "record_torque", "record_operation",
@@ -115,7 +116,10 @@ def grid_cases(case: Case, rotor_hz: float, levels: Sequence[float] = DEFAULT_LE
         record = steady_record(combs, speed) if record_s is None else float(record_s)
         sim = replace(case.simulation, initial="static", discard=GRID_DISCARD_S, duration=GRID_DISCARD_S + record,
                       keep=keep, damping=case.simulation.damping or Damping(mesh_ratio=0.02))  # until the configs carry it
-    steady = replace(case.operating, rotor_speed=speed, speed_profile=None, wind=None)
+    # a torque law says how the torque follows a varying speed; at a constant one it says nothing, so it is not
+    # carried into the cases (nor their cache keys: a varying-speed record's grid at its mean speed is the
+    # constant-speed one)
+    steady = replace(case.operating, rotor_speed=speed, speed_profile=None, wind=None, torque_law=TORQUE_LAWS[0])
     healthy = replace(case, faults=(), operating=steady if operating is None else operating, simulation=sim)
     cases = [healthy]
     for comb in combs:
