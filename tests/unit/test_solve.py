@@ -394,3 +394,32 @@ def test_kernels_are_cached_outside_the_package_and_not_recompiled(tmp_path):
     assert misses == 0 and hits >= 1, runs[1].stdout
     assert any((tmp_path / "numba").rglob("*.nbi"))
     assert not list(package.rglob("*.nbi"))
+
+
+def test_one_kernel_serves_tables_of_any_length(tmp_path):
+    """A fault's stiffness table is as long as its gear's period, so a grid of faults on several
+    gears has tables of several lengths: they run on one compiled kernel (a compile takes seconds),
+    and each still reads its own table."""
+    script = textwrap.dedent("""
+        import sys
+        import numpy as np
+        from geardiag import solve
+        from geardiag.solve import LinearSystem, PeriodicTable, kernels
+        values = np.array([float(v) for v in sys.argv[1:]])
+        s = LinearSystem(M=[[1.0, 0.1], [0.1, 2.0]], K0=[[3.0, 0], [0, 0]], B=[[1.0, -1.0]],
+                         tables=(PeriodicTable(values, 3.0),), load=[1.0, 0.0])
+        out = solve.integrate(s, 1e-3, 400, keep=("stiffness",))
+        mod = next(iter(kernels._loaded.values()))
+        print(sum(mod.run_single.stats.cache_misses.values()), sum(mod.run_single.stats.cache_hits.values()),
+              *out.stiffness[:, 0])
+    """)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    tables = ([5.0, 7.0, 6.0], [5.0, 9.0, 6.0, 8.0, 4.0, 7.0, 5.5])
+    runs = [subprocess.run([sys.executable, "-c", script, *map(str, v)], env=env, capture_output=True, text=True,
+                           check=True).stdout.split() for v in tables]
+    assert int(runs[1][0]) == 0 and int(runs[1][1]) >= 1, runs[1][:2]  # the second length: no new compile
+    assert len(list((tmp_path / "numba" / "geardiag-kernels").glob("*.py"))) == 1
+    for values, run in zip(tables, runs):  # k(t) is each table's own, linearly interpolated over its period
+        t = 1e-3 * np.arange(0, 401)  # the initial sample and the 400 steps
+        expected = np.interp((3.0 * t) % 1.0 * len(values), np.arange(len(values) + 1), values + values[:1])
+        np.testing.assert_allclose(np.array(run[2:], dtype=float), expected, rtol=1e-12)

@@ -101,7 +101,7 @@ def layout(systems: list[LinearSystem], forms: list[StepForm], st: Structure):
         nz = np.any([s.clock.vectors[:, p] != 0 for s in systems], axis=0)
         clock_pairs = [(q, e) for e in range(n) for q in range(clock) if nz[q, e]]
     length = np.array(lengths[0], dtype=np.int64)
-    offset = np.concatenate([[0], np.cumsum(length + 1)[:-1]]).astype(np.int64)
+    offset = np.concatenate([[0], np.cumsum(length + 2)[:-1]]).astype(np.int64)
     as_list = lambda a: [int(x) for x in a]  # noqa: E731
     return dict(n=n, m=m, col_start=as_list(st.col_start), col_row=as_list(st.col_row),
                 row_start=as_list(st.row_start), row_pos=as_list(st.row_pos), row_col=as_list(st.row_col),
@@ -126,7 +126,7 @@ def _values(system: LinearSystem, form: StepForm, st: Structure, lay: dict) -> d
     Bp = system.B[:, p]
     rows, cols = np.array(lay["mv_row"], dtype=np.int64), np.array(lay["mv_col"], dtype=np.int64)
     Xp, Yp, Zp = (F[np.ix_(p, p)] for F in (form.X, form.Y, form.Z))
-    table_values = np.concatenate([np.append(t.values, t.values[0]) for t in system.tables])
+    table_values = np.concatenate([np.concatenate([t.values, np.resize(t.values, 2)]) for t in system.tables])
     b_val = [Bp[j, q] for j in range(system.m) for q in lay["b_dof"][lay["b_start"][j]:lay["b_start"][j + 1]]]
     rk_rows, rk_cols = np.array(lay["rk_row"], dtype=np.int64), np.array(lay["rk_col"], dtype=np.int64)
     rc_rows, rc_cols = np.array(lay["rc_row"], dtype=np.int64), np.array(lay["rc_col"], dtype=np.int64)
@@ -140,6 +140,7 @@ def _values(system: LinearSystem, form: StepForm, st: Structure, lay: dict) -> d
     return timing | dict(
         a_const=st.lower(A),
         values=table_values,
+        table=np.ravel(np.column_stack([lay["length"], lay["offset"]])).astype(float),  # each table's length, offset
         rate=np.array([t.rate for t in system.tables], dtype=float),
         phase=np.array([t.phase for t in system.tables], dtype=float),
         asm_coef=np.array([Bp[j, q1] * Bp[j, q2] for j, q1, q2 in lay["asm_pairs"]], dtype=float),

@@ -26,8 +26,10 @@ code here (one statement per factor entry, substitution row and table), so the c
 loop has no inner loops, no index loads and keeps its intermediate values in registers;
 a generic loop over the same index arrays spends most of its time on loop control of its
 many 0-3 element inner loops (2 M steps/s against 5+ M on the reference drivetrain).
-The numbers (matrices, tables) stay arrays, so one compiled kernel serves every
-drivetrain with the same structure.
+The numbers (matrices, tables, and each table's length and offset) stay arrays, so one
+compiled kernel serves every drivetrain with the same structure, whatever its tables' lengths
+(a fault's table spans its gear's turn: a grid with faults on seven gears used to compile seven
+kernels of a few seconds each).
 
 Two entry points: ``run_single`` (one scenario) and ``run_batch``, which runs
 ``run_single`` on every scenario of a batch in parallel threads (``prange``), each
@@ -51,7 +53,7 @@ from pathlib import Path
 
 __all__ = ["STATE", "NUMBERS", "CLOCK_NUMBERS", "SCHEMES", "kernel", "source"]
 
-VERSION = "4"  # bump when the generated code changes meaning
+VERSION = "5"  # bump when the generated code changes meaning
 
 SCHEMES = {"houbolt": None, "newmark": 0.25, "fox-goodwin": 1 / 12}  # method -> Newmark beta (gamma = 1/2)
 STATE = {  # per-scenario state arrays of each scheme, (entries,) or (scenario, entries)
@@ -60,9 +62,11 @@ STATE = {  # per-scenario state arrays of each scheme, (entries,) or (scenario, 
     "newmark": ("X", "V", "S", "K", "G", "LOST", "NC"),  # x_i, v_i, B x_i, k(t_i), as above
     "fox-goodwin": ("X", "V", "S", "K", "G", "LOST", "NC"),
 }
-# minv, rk_k, rk_c, f0: M^-1, K0 and C (Rayleigh) on their patterns and the load, for the acceleration a_i
-# of a Newmark scheme with beta != 1/4 (geardiag.solve.newmark, mu != 0)
-NUMBERS = ("a_const", "values", "rate", "phase", "asm_coef", "b_val", "bt_val", "c", "mv_x", "mv_y", "mv_z",
+# values: each periodic table and then its first two entries; table: each one's length and offset in values,
+# [L_0, o_0, L_1, o_1, ...] (no constant of the source: one kernel serves tables of any length); minv, rk_k, rk_c,
+# f0: M^-1, K0 and C (Rayleigh) on their patterns and the load, for the acceleration a_i of a Newmark scheme with
+# beta != 1/4 (geardiag.solve.newmark, mu != 0)
+NUMBERS = ("a_const", "values", "table", "rate", "phase", "asm_coef", "b_val", "bt_val", "c", "mv_x", "mv_y", "mv_z",
            "load", "minv", "rk_k", "rk_c", "f0")
 # a clock (geardiag.solve.clock, variable speed): [h, 1/h, 1/(2h), K], tau_k, r_k, g_q at the knots (Q x (K + 1),
 # row-major), the nonzero entries of the load vectors e_q in elimination order; only in a kernel made for a clock
@@ -133,16 +137,19 @@ def _body(method: str, lay: dict) -> tuple[list[str], list[str], list[str]]:
         else:
             out.append(f"v{e} = {st('V', e)}")
     for j in range(m):
-        length, offset = lay["length"][j], lay["offset"][j]
-        vals = "values[{}]"
+        # the table's length and offset in ``values`` are numbers, not constants of the source: a fault's table
+        # (its gear's period) is as long as its case makes it, and one kernel serves every length. Each table is
+        # followed by its first two values, so a phase that rounds up to the end (pos = L) reads the table's
+        # start with w = 0, with no clamp (a clamp read from a number cost 20 % of the step)
+        used += [f"tl_{j} = table[{2 * j}]", f"to_{j} = int(table[{2 * j + 1}])"]
         out += [
             f"s{j} = {st('S', j)}",
             f"ph = {c('phase', j)} + {c('rate', j)} * {'tau' if clocked else 't'}",
-            f"pos = (ph - np.floor(ph)) * {length}",
-            f"i0 = min(int(pos), {length - 1})",
+            f"pos = (ph - np.floor(ph)) * tl_{j}",
+            "i0 = int(pos)",
             "w = pos - i0",
-            f"lo = {vals.format(f'{offset} + i0')}",
-            f"k{j} = lo + w * ({vals.format(f'{offset + 1} + i0')} - lo)",
+            f"lo = values[to_{j} + i0]",
+            f"k{j} = lo + w * (values[to_{j} + 1 + i0] - lo)",
         ]
         if j in uni:
             out.append(f"gp{j} = {st('G', j)}")  # the contact state at t_i, and the first guess at t_{i+1}
