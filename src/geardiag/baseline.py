@@ -42,7 +42,9 @@ The ratio features are compared in dB (:data:`DB_OF`): a ratio whose denominator
 amplitude (FM0 over the mesh harmonics, SER over its carrier) has a heavy upper tail, which
 the t test's normal model misses at the small per-feature false-alarm probabilities of many
 features (measured: 13 % false alarms on pure noise at a 5 % budget with the raw ratios);
-its logarithm, a difference of two log amplitudes, is close to normal.
+its logarithm, a difference of two log amplitudes, is close to normal. ``gears`` restricts the
+gear features and combs judged to those gears' (a shared comb, ``gear2+gear3``, is kept); RMS and
+kurtosis, the record's own, are always judged.
 
 Quantity: a signal that sums all planets (the sun's speed, a later stage's force) reads the
 summed combs n f_sc and n f_c; any other (one planet's force, an accelerometer, a quantity not
@@ -52,6 +54,7 @@ given) reads every planet's comb, f_sc and f_c, which holds the summed comb as a
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -85,6 +88,7 @@ from geardiag.condition import (
 )
 from geardiag.errors import ParameterError, SignalError
 from geardiag.frequencies import characteristic_frequencies
+from geardiag.io import store
 from geardiag.io.signals import Signal, as_signal, read_signal
 from geardiag.params import Case, Drivetrain
 
@@ -102,6 +106,8 @@ MESH_HARMONICS = 4
 """A gear's comb is read up to this many harmonics of its stage's mesh order (the model-based band, 4 f1m)."""
 SIDEBANDS = 6
 """Sideband pairs of the sideband energy ratio (Hanna et al. 2011)."""
+READ_BAND = 0.45
+"""The band read in the angle domain: below this fraction of the samples per revolution (0.9 of Nyquist)."""
 DB_OF = {"kurtosis": 10, "fm4": 10, "na4": 10, "fm0": 20, "ser": 20}
 """Ratio features compared in dB: 20 log10 of an amplitude ratio, 10 log10 of a moment ratio."""
 
@@ -157,6 +163,16 @@ def gear_plans(drivetrain: Drivetrain, *, summed: bool = False) -> tuple[GearPla
     return tuple(out)
 
 
+def _judged(plans: tuple[GearPlan, ...], drivetrain: Drivetrain, names: Sequence[str] | None) -> set[str]:
+    """The plans' gears ``names`` names: the drivetrain's gear names (``planet_2`` is its stage's ``planet``)."""
+    alias = {g.gear: g.gear for g in plans} | {n: f"planet{p.output[3:]}" for p in drivetrain.layout() if p.planetary
+                                               for n in p.gears if n.startswith("planet")}
+    unknown = [n for n in names or () if n not in alias]
+    if names is not None and (unknown or not names):
+        raise SignalError("gears", ",".join(unknown), f"must name gears of {drivetrain.name}: {', '.join(alias)}")
+    return set(alias.values()) if names is None else {alias[n] for n in names}
+
+
 def comb_plans(gears: tuple[GearPlan, ...], mesh_orders: dict[str, float], top: float, segment_revs: int
                ) -> tuple[CombPlan, ...]:
     """Combs of ``gears`` (gears of equal repetition merged), each read up to :data:`MESH_HARMONICS` of its
@@ -185,7 +201,8 @@ def rotor_angle(signal: Signal, case: Case, rotor_hz: float | None = None,
     """The rotor angle [rev] at each sample of ``signal``, the speed and how the angle was found.
 
     ``tacho`` given: the angle from its pulses (:func:`geardiag.condition.tacho_rotor_angle`,
-    NaN outside them), the speed its mean. ``rotor_hz`` given: a constant speed. Otherwise
+    NaN outside them), the speed its mean. ``rotor_hz`` given: a constant speed (refused where it puts
+    the lowest mesh line beyond :data:`READ_BAND` fs, before anything is resampled). Otherwise
     the speed is read off the mesh lines
     (:func:`geardiag.analysis.speed.estimate_rotor_speed`, searched around the case's
     nominal speed; an estimate the other stages do not confirm is refused; on a record whose
@@ -212,6 +229,9 @@ def rotor_angle(signal: Signal, case: Case, rotor_hz: float | None = None,
     if rotor_hz is not None:
         if not (isinstance(rotor_hz, (int, float)) and math.isfinite(rotor_hz) and rotor_hz > 0):
             raise SignalError("rotor_hz", rotor_hz, "must be a finite number > 0 Hz")
+        if rotor_hz * (lowest := min(ratios.values())) >= READ_BAND * fs:
+            raise SignalError("rotor_hz", rotor_hz, f"puts the lowest mesh line (order {lowest:.6g}) beyond the "
+                              f"band read ({READ_BAND:g} fs): at most {READ_BAND * fs / lowest:.6g} Hz")
         f1m = rotor_hz * ratios["stage1"]
         return rotor_hz * t, SpeedEstimate(float(rotor_hz), "given", f1m, math.nan, math.nan), "constant, given"
     nominal = case.operating.rotor_speed
@@ -412,7 +432,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
             rotor_hz: float | None = None, reference_rotor_hz: float | None = None,
             tacho: Tacho | None = None, reference_tacho: Tacho | None = None, segments: int = DEFAULT_SEGMENTS,
             false_alarm: float = change.DEFAULT_FALSE_ALARM,
-            operating_tolerance: float = OPERATING_TOLERANCE) -> Comparison:
+            operating_tolerance: float = OPERATING_TOLERANCE, gears: Sequence[str] | None = None) -> Comparison:
     """Compare ``test`` with the healthy ``reference`` record of the same machine and sensor (module docstring).
 
     Parameters
@@ -435,6 +455,8 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
         Probability that two healthy records are called "changed" (all features together).
     operating_tolerance : float
         Relative load difference that is no change (the RMS level's allowance).
+    gears : sequence of str, optional
+        The gears to judge (default every gear; module docstring).
 
     Returns
     -------
@@ -453,6 +475,18 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
     if not (isinstance(operating_tolerance, (int, float)) and 0 <= operating_tolerance < 1):
         raise SignalError("operating_tolerance", operating_tolerance, "must be a fraction in [0, 1)")
     change.per_feature(false_alarm, 1)  # checks the probability before any long computation
+    plans = gear_plans(drivetrain, summed=_summed(quantity))
+    judged = _judged(plans, drivetrain, gears)
+    gears = tuple(g for g in plans if g.gear in judged)
+    mesh_orders = characteristic_frequencies(drivetrain, 1.0).mesh_hz
+    slowest = max([1 / g.repetition for g in gears] + [1 / g.rotation for g in gears])
+    needed = math.ceil(3 * slowest)
+    short = (f"is too short: {segments} segments need at least {needed} revolutions each (3 periods of the slowest "
+             f"comb or gear), {segments * needed} in all")
+    for s, hz, least in ((reference, reference_rotor_hz, segments * needed), (test, rotor_hz, needed)):
+        if isinstance(hz, (int, float)) and 0 < hz * s.duration < least:  # a given speed: before resampling
+            raise SignalError("rotor_hz", hz, f"gives {s.name} {hz * s.duration:.3g} rotor revolutions in "
+                              f"{s.duration:.4g} s: at this speed it {short}")
     angles = [rotor_angle(s, case, hz, tach) for s, hz, tach in ((reference, reference_rotor_hz, reference_tacho),
                                                                   (test, rotor_hz, tacho))]
     per_rev = max(math.ceil(1 / float(np.nanmin(np.diff(a[0])))) for a in angles)  # fs over the slowest speed
@@ -460,21 +494,16 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
     ref_y, test_y = (angular_resample(s.samples, a[0], per_rev) for s, a in zip((reference, test), angles))
     revs = ref_y.size // per_rev
     segment_revs = revs // segments
-    gears = gear_plans(drivetrain, summed=_summed(quantity))
-    mesh_orders = characteristic_frequencies(drivetrain, 1.0).mesh_hz
-    slowest = max([1 / g.repetition for g in gears] + [1 / g.rotation for g in gears])
-    needed = math.ceil(3 * slowest)
     if segment_revs < needed:
-        raise SignalError(f"{reference.name}: reference", f"{revs} rotor revolutions",
-                          f"is too short: {segments} segments need at least {needed} revolutions each (3 periods "
-                          f"of the slowest comb or gear), {segments * needed} in all")
+        raise SignalError(f"{reference.name}: reference", f"{revs} rotor revolutions", short)
     if test_y.size // per_rev < segment_revs:
         raise SignalError(f"{test.name}: record", f"{test_y.size // per_rev} rotor revolutions",
                           f"is shorter than one segment of the reference ({segment_revs} revolutions)")
-    inside = {st: m for st, m in mesh_orders.items() if m < 0.45 * per_rev}
+    inside = {st: m for st, m in mesh_orders.items() if m < READ_BAND * per_rev}
     if not inside:
         raise SignalError("sample_rate", reference.sample_rate, "puts every mesh line above the band read")
-    combs = tuple(c for c in comb_plans(gears, mesh_orders, 0.45 * per_rev, segment_revs) if c.harmonics)
+    combs = tuple(c for c in comb_plans(plans, mesh_orders, READ_BAND * per_rev, segment_revs)  # lines of every gear
+                  if c.harmonics and judged & set(c.gears))
 
     skip: dict[str, str] = {}
     spec = amplitude_spectrum(ref_y[: segment_revs * per_rev], per_rev)
@@ -543,7 +572,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
                       test.name, reference.name, variations=variations)
 
 
-def compare_files(path: str | Path, reference: str | Path, case: Case, channel: str | None = None, *,
+def compare_files(path: str | Path, reference: str | Path, case: Case | None = None, channel: str | None = None, *,
                   quantity: Quantity | str | None = None, fs: float | None = None, rotor_hz: float | None = None,
                   tacho: str | None = None, tacho_shaft: str | None = None, tacho_ppr: int | None = None,
                   **options) -> Comparison:
@@ -552,15 +581,20 @@ def compare_files(path: str | Path, reference: str | Path, case: Case, channel: 
     ``fs`` [Hz] is the sample rate of both where the files have no time base; ``rotor_hz``
     the constant rotor speed of both (else tracked in each); ``tacho`` the tachometer channel
     of both files (with ``tacho_shaft`` and ``tacho_ppr`` where the file does not say them,
-    :func:`geardiag.condition.read_tacho`); ``options`` go to :func:`compare`.
+    :func:`geardiag.condition.read_tacho`); ``options`` go to :func:`compare`. The case and quantity
+    are resolved as the model-based diagnosis resolves them (:func:`geardiag.io.store.case_for` with the
+    reference, :func:`geardiag.diagnose.run.quantity_of_file`).
     """
+    from geardiag.diagnose.run import quantity_of_file  # here: the model grid's imports (Dask) are not baseline's
     signals = [read_signal(p, channel, sample_rate=fs) for p in (path, reference)]
+    case, case_source, _ = store.case_for(path, case, reference)
+    quantity = quantity_of_file(path, signals[0].name, case, quantity)[0]
     tachos = [None, None] if tacho is None else [
         read_tacho(p, tacho, shaft=tacho_shaft, pulses_per_rev=tacho_ppr, sample_rate=fs) for p in (path, reference)]
     result = compare(signals[0], signals[1], case, quantity, rotor_hz=rotor_hz, reference_rotor_hz=rotor_hz,
                      tacho=tachos[0], reference_tacho=tachos[1], **options)
     return replace(result, signal_name=f"{Path(path).name}:{signals[0].name}",
-                   reference_name=f"{Path(reference).name}:{signals[1].name}")
+                   reference_name=f"{Path(reference).name}:{signals[1].name}", case_source=case_source)
 
 
 callable_module(__name__, compare)  # geardiag.baseline(test, reference, case, ...) calls compare()

@@ -83,7 +83,7 @@ from geardiag.analysis.spectra import Spectrum, record_length
 from geardiag.channels import Quantity, standard_channels
 from geardiag.condition import channels_in_angle_domain
 from geardiag.errors import SignalError
-from geardiag.frequencies import Line, characteristic_frequencies, line_catalogue, stage_names
+from geardiag.frequencies import Line, characteristic_frequencies, check_mesh_lines, line_catalogue, stage_names
 from geardiag.model.torsional import mean_mesh_stiffness, modes, torsional_model
 from geardiag.params import Accelerometer, Case, Drivetrain
 
@@ -397,10 +397,10 @@ def labelled_peaks(spectrum: Spectrum, case: Case, rotor_hz: float, band: tuple[
                           f"{f[-1]:g} Hz with {spectrum.spacing:g} Hz spacing")
     part = Spectrum(f[keep], spectrum.amplitude[keep], spectrum.sample_rate, spectrum.segment_length,
                     spectrum.segments, spectrum.window, spectrum.unit, spectrum.axis)
+    check_mesh_lines(case.drivetrain, rotor_hz, spectrum.spacing, spectrum.sample_rate)
     natural = [float(v) for v in natural_frequencies(case) if v <= hi]
     catalogue = line_catalogue(case.drivetrain, rotor_hz, natural_hz=natural, max_hz=max(hi, 1e-3) * 1.01)
     return peaks.identify_peaks(part, catalogue, false_alarms=false_alarms, relative_tolerance=1e-3)
-
 
 
 # -- the features of a simulated case ------------------------------------------------------

@@ -28,11 +28,11 @@ import math
 import re
 from dataclasses import dataclass
 
-from geardiag.errors import ParameterError
+from geardiag.errors import ParameterError, SignalError
 from geardiag.params import Drivetrain, PlanetaryStage
 
 __all__ = ["Frequencies", "characteristic_frequencies", "Assembly", "StageAssembly", "assembly", "stage_assembly",
-           "stage_names", "fault_key"]
+           "stage_names", "fault_key", "check_mesh_lines"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,6 +142,10 @@ def characteristic_frequencies(drivetrain: Drivetrain, rotor_hz: float) -> Frequ
         fault[wheel], fault[pinion] = abs(signed[wheel]), abs(signed[pinion])  # [5]: once per revolution
         f_in = signed[pinion]
     signed["generator"] = f_in
+    if not all(math.isfinite(v) for v in (*signed.values(), *mesh.values(), *fault.values())):
+        fastest = max(map(abs, signed.values()))
+        raise ParameterError("rotor_hz", rotor_hz, f"gives shaft or mesh frequencies beyond the float range (the "
+                             f"fastest shaft turns {fastest:.3g} Hz); give the rotor speed in Hz")
     return Frequencies(
         rotor_hz=rotor_hz,
         shaft_hz={k: abs(v) for k, v in signed.items()},
@@ -150,6 +154,23 @@ def characteristic_frequencies(drivetrain: Drivetrain, rotor_hz: float) -> Frequ
         fault_hz=fault,
         ratio=abs(f_in) / rotor_hz,
     )
+
+
+def check_mesh_lines(drivetrain: Drivetrain, rotor_hz: float, spacing_hz: float, sample_rate_hz: float) -> None:
+    """Refuse a rotor speed whose mesh lines a spectrum of ``spacing_hz`` [Hz] and ``sample_rate_hz`` cannot hold.
+
+    A line catalogue (:func:`line_catalogue`) lists every mesh harmonic up to the band's top: a
+    first mesh line below the spacing is a comb that cannot be told apart (at a speed given in rpm,
+    or far too low, millions of lines), and one above fs/2 leaves no mesh line in the record.
+    """
+    lowest = min(characteristic_frequencies(drivetrain, rotor_hz).mesh_hz.values())
+    if not lowest >= spacing_hz:
+        raise SignalError("rotor_hz", rotor_hz, f"puts the lowest mesh line at {lowest:.3g} Hz, below the spectrum's "
+                          f"{spacing_hz:.3g} Hz spacing, where no comb of its lines can be told apart; give the rotor "
+                          "speed in Hz")
+    if not lowest < sample_rate_hz / 2:
+        raise SignalError("rotor_hz", rotor_hz, f"puts every mesh line above the record's Nyquist frequency "
+                          f"{sample_rate_hz / 2:.4g} Hz (the lowest at {lowest:.3g} Hz); give the rotor speed in Hz")
 
 
 @dataclass(frozen=True, slots=True)

@@ -46,6 +46,20 @@ from geardiag.frequencies import characteristic_frequencies
 from geardiag.io.config import dumps_case
 from geardiag.io.frf import read_frf
 from geardiag.io.profile import read_profile
+from geardiag.limits import (
+    DECIMATION_MARGIN,
+    MAX_RESULT_BYTES,
+    MAX_STEPS,
+    OVERSAMPLE,
+    Estimate,
+    check_acceleration,
+    check_load,
+    check_mesh_resolution,
+    check_resources,
+    estimate,
+    top_speed,
+    torque_limit,
+)
 from geardiag.model.torsional import TorsionalModel, rigid_speeds, torsional_model
 from geardiag.operating import equivalent_inertia, wind_profile
 from geardiag.operating.drive import Drive, drive
@@ -53,8 +67,9 @@ from geardiag.params import Accelerometer, Case, Tachometer
 from geardiag.published import REFERENCE
 from geardiag.stiffness.mesh import MeshStiffness, mesh_stiffness
 
-__all__ = ["equations", "operation", "simulate", "summary", "KEEP", "UndampedWarning", "MotoringWarning", "Estimate", "estimate", "check_resources",
-           "check_load", "MAX_STEPS", "MAX_RESULT_BYTES"]
+__all__ = ["equations", "operation", "simulate", "summary", "KEEP", "UndampedWarning", "MotoringWarning", "Estimate",
+           "estimate", "check_resources", "check_mesh_resolution", "top_speed", "check_load", "torque_limit",
+           "check_acceleration", "MAX_STEPS", "MAX_RESULT_BYTES"]
 
 
 class UndampedWarning(UserWarning):
@@ -111,29 +126,30 @@ def equations(case: Case, meshes: tuple[MeshStiffness, ...] | None = None
                                      unilateral=unilateral)
 
 
-def operation(case: Case, model: TorsionalModel) -> Drive | None:
+def operation(case: Case, model: TorsionalModel, system: solve.LinearSystem | None = None) -> Drive | None:
     """The case's operation in time as the solver's clock and load (:mod:`geardiag.operating.drive`), or None.
 
     ``operating.speed_profile`` (the CSV read, its first sample taken as t = 0) or
     ``operating.wind`` (:func:`geardiag.operating.wind_profile` over the run, seeded by
     ``wind.seed``); None at constant speed. ParameterError naming the field for a profile
     shorter than the run, or one over which the rotor does not turn through one mesh period
-    of the slowest mesh (the meshes need it to turn).
+    of the slowest mesh (the meshes need it to turn). With the case's equations ``system``,
+    also for a profile whose speed changes faster than the drivetrain can follow
+    (:func:`check_acceleration`).
     """
     op, duration = case.operating, case.simulation.duration
     if op.speed_profile is not None:
         field = "operating.speed_profile"
-        try:
-            profile = read_profile(op.speed_profile)
-        except ParameterError as exc:
-            raise exc.within("operating") from None
+        profile = read_profile(op.speed_profile, field=field)
     elif op.wind is not None:
         field = "operating.wind"
         profile = wind_profile(op.wind, equivalent_inertia(model), duration, np.random.default_rng(op.wind.seed))
     else:
         return None
-    run = drive(profile, model, op.rotor_speed, duration, field=field,
-                overrun=(DECIMATION_MARGIN + 1) / case.simulation.output_rate)
+    overrun = (DECIMATION_MARGIN + 1) / case.simulation.output_rate
+    if system is not None:
+        check_acceleration(case, model, system, profile, duration + overrun, field)
+    run = drive(profile, model, op.rotor_speed, duration, field=field, overrun=overrun)
     if np.any(run.braking < 0):
         i = int(np.argmin(run.braking))
         warnings.warn(f"{field}: the profile accelerates faster than its input torque can drive the drivetrain (at t = "
@@ -150,107 +166,6 @@ def operation(case: Case, model: TorsionalModel) -> Drive | None:
                              f"than one mesh period of {slowest} ({1 / (f_mesh[slowest] / op.rotor_speed):.4g} rev); "
                              "the rotor speed must be > 0 over enough of the run for the meshes to turn")
     return run
-
-
-# -- what a simulation will cost, known before anything is allocated ----------------------
-
-MAX_STEPS = 2_000_000_000
-"""Integration steps one simulation may take (duration_s / dt_s): 1000 times the 2e6 steps of a
-built-in 10 s case, hours of computing at the kernels' few million steps per second. A case
-above it is refused before it starts; split it, or raise this constant for a deliberate run."""
-MAX_RESULT_BYTES = 4 * 2**30
-"""Bytes one simulation may hold (4 GiB): the recorded response before decimation (OVERSAMPLE
-times output_rate_hz for every kept model channel; with sensors, the record they need) and the
-sensor channels, 8 bytes a value. A case above it is refused before it starts."""
-
-
-@dataclasses.dataclass(frozen=True, slots=True)
-class Estimate:
-    """What :func:`simulate` will take for a case: integration steps, output samples per channel, bytes held."""
-
-    steps: float
-    samples: float
-    bytes: float
-
-
-def estimate(case: Case) -> Estimate:
-    """Steps, output samples and bytes of ``case``'s simulation, from its settings alone (nothing is built).
-
-    An upper estimate: the record is taken at OVERSAMPLE x output_rate_hz (with anti-aliasing)
-    or at twice the fastest kept sensor's rate if that is faster, over duration_s - discard_s,
-    for every kept model channel (displacement and velocity: one column per DOF; contact force
-    and mesh stiffness: one per mesh; with sensors also the forces and deflections they need),
-    plus the sensor channels at their sample rate.
-    """
-    sim = case.simulation
-    dofs, meshes = len(case.drivetrain.dof_names()), len(case.drivetrain.mesh_parts())
-    width = {"displacement": dofs, "velocity": dofs, "contact_force": meshes, "mesh_stiffness": meshes}
-    columns = sum(width[k] for k in sim.keep if k in KEEP) + 1  # + the time coordinate
-    kinds = {"acceleration": Accelerometer, "tacho": Tachometer}
-    wanted = tuple(kinds[k] for k in sim.keep if k in kinds)
-    sensors = [s for s in case.sensors if wanted and isinstance(s, wanted)]
-    recorded = sim.duration - sim.discard
-    rate = sim.output_rate * (OVERSAMPLE if sim.anti_alias else 1)
-    sensor_values = 0.0
-    if sensors:
-        fastest = max(s.sample_rate for s in sensors)
-        rate = max(rate, 2 * fastest)
-        columns += dofs + meshes
-        sensor_values = recorded * sum(s.sample_rate for s in sensors) * 2  # each channel and its time base
-    return Estimate(steps=sim.duration / sim.dt, samples=recorded * sim.output_rate,
-                    bytes=8 * (recorded * rate * columns + sensor_values))
-
-
-def check_resources(case: Case) -> Estimate:
-    """``case``'s :func:`estimate`, or a :class:`ParameterError` when it exceeds MAX_STEPS or MAX_RESULT_BYTES.
-
-    The error names the settings, the estimate, the limit and the settings the limit allows.
-    """
-    sim, est = case.simulation, estimate(case)
-    if not est.steps <= MAX_STEPS:
-        raise ParameterError(
-            "simulation.duration_s / dt_s", f"{sim.duration:g} s / {sim.dt:g} s",
-            f"needs {est.steps:.3g} integration steps, above the limit of {MAX_STEPS:.0e} (geardiag.pipeline."
-            f"MAX_STEPS); allowed: dt_s >= {sim.duration / MAX_STEPS:.3g} s for this duration, or duration_s <= "
-            f"{MAX_STEPS * sim.dt:.3g} s at this dt_s")
-    if not est.bytes <= MAX_RESULT_BYTES:
-        share = MAX_RESULT_BYTES / est.bytes
-        recorded = sim.duration - sim.discard
-        raise ParameterError(
-            "simulation.output_rate_hz", sim.output_rate,
-            f"records about {est.bytes / 2**30:.3g} GiB over {recorded:g} s ({est.samples:.3g} samples per "
-            f"channel), above the limit of {MAX_RESULT_BYTES / 2**30:g} GiB (geardiag.pipeline.MAX_RESULT_BYTES); "
-            f"allowed: output_rate_hz <= {sim.output_rate * share:.3g} Hz, or a recorded time duration_s - "
-            f"discard_s <= {recorded * share:.3g} s, or fewer channels in simulation.keep")
-    return est
-
-
-def check_load(case: Case, system: solve.LinearSystem) -> None:
-    """Refuse a load under which a mesh's static deflection is not below its module (the teeth would pass).
-
-    The static state K_mean x = f (:func:`geardiag.solve.static_state`) gives each mesh's
-    deflection along its line of action, b_j . x [m]. A tooth stands one module (its addendum)
-    above the pitch circle: a mesh compressed by a module or more would have its teeth pass
-    through each other, so the model of contact over the rigid mesh position describes nothing
-    there (at the built-in configurations' rated torques the deflections are at most 0.4 % of a
-    module; this is a bound on meaning, not a strength check). The response is linear in the
-    torque, so the largest torque allowed is T m / max(deflection).
-    """
-    torque = case.operating.input_torque
-    if not torque:
-        return
-    gears, parts = case.drivetrain.gears(), {p.name: p for p in case.drivetrain.mesh_parts()}
-    with np.errstate(over="ignore", invalid="ignore"):  # an absurd torque overflows the residual's norm
-        deflection = np.abs(system.B @ solve.static_state(system))
-    names = [p.name for p in case.drivetrain.mesh_parts()]
-    for name, d in zip(names, deflection):
-        module = gears[parts[name].first].module
-        if module and not d < module:
-            allowed = min(torque * gears[parts[n].first].module / x for n, x in zip(names, deflection) if x > 0)
-            raise ParameterError(
-                "operating.input_torque_nm", torque,
-                f"deflects mesh {name} statically by {d:.3g} m, not less than its module {module * 1e3:g} mm (the "
-                f"teeth would pass through each other); the model means something below about {allowed:.3g} N m")
 
 
 def simulate(case: Case, progress: Callable[[float, float], None] | None = None) -> xr.Dataset:
@@ -278,11 +193,12 @@ def simulate(case: Case, progress: Callable[[float, float], None] | None = None)
     check_resources(case)  # before anything is allocated
     sensing = _sensing(case)  # checked before the long computation
     sim = case.simulation
+    model, system = equations(case)  # the stiffness tables' sizes are checked first
+    check_mesh_resolution(case)
+    check_load(case, system)
     if sim.damping is None:
         warnings.warn(UNDAMPED.format(growth=UNDAMPED_GROWTH), UndampedWarning, stacklevel=2)
-    model, system = equations(case)
-    check_load(case, system)
-    run = operation(case, model)
+    run = operation(case, model, system)
     if run is not None and not run.steady:  # variable speed: the tables on the rotor's clock, the profile's load
         system = dataclasses.replace(system, load=run.load0, clock=run.clock)
     elif run is not None and not np.array_equal(run.load0, system.load):  # constant, at another torque
@@ -316,11 +232,6 @@ def simulate(case: Case, progress: Callable[[float, float], None] | None = None)
     return _with_sensors(_dataset(result, model, case, every, highest, run), sensing, case, model, raw, run)
 
 
-OVERSAMPLE = 4  # anti-aliasing: record at 4 x the output rate, then decimate
-DECIMATION_MARGIN = 10
-"""Output samples integrated beyond each end of the record for the decimation (scipy's filter: 10 x the factor taps
-each side); dropped after it, so the record's first and last samples are filtered as every other (at the start, as
-many as the discarded time holds)."""
 
 
 def _steps_within(result: solve.Solution, first: int, last: int) -> solve.Solution:

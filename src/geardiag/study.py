@@ -56,13 +56,13 @@ from geardiag.frequencies import line_catalogue
 from geardiag.io import store
 from geardiag.model.torsional import dof_names, mean_mesh_stiffness, mesh_names, modes, torsional_model
 from geardiag.params import Case, Damping, Tachometer
-from geardiag.pipeline import check_resources
+from geardiag.limits import check_resources
 from geardiag.report.study_report import paper_topology, write_study_report
 from geardiag.stiffness.mesh import mesh_curves, mesh_stiffness, mesh_summary
 from geardiag.sweep import dask_client, run_cases
 
 __all__ = ["DEFAULT_LEVELS", "DEFAULT_DURATION", "DEFAULT_MESH_DAMPING", "StudySignal", "study_signals", "StudyResult",
-           "study_cases", "run_study",
+           "study_cases", "check_study", "run_study",
            "signal_spectrum", "study_catalogue", "labelled_lines"]
 
 DEFAULT_LEVELS = (0.0, 0.1, 0.3)
@@ -214,6 +214,21 @@ def labelled_lines(spectrum, catalogue) -> tuple[LabelledPeak, ...]:
 Progress = Callable[[str, float, float], None]
 
 
+def check_study(case: Case, levels: Sequence[float] = DEFAULT_LEVELS, duration: float | None = DEFAULT_DURATION,
+                speed_swing: float = DEFAULT_SPEED_SWING) -> None:
+    """Refuse, before anything starts (and not in every worker), a study :func:`run_study` cannot run:
+    a drivetrain without exactly one planetary stage (the study varies its sun's crack), bad levels or swing,
+    a case beyond :func:`geardiag.limits.check_resources`."""
+    stages = len(case.drivetrain.planetary)
+    if stages != 1:
+        raise ParameterError("config", case.drivetrain.name, f"has {stages} planetary stages; the study varies the "
+                             "crack in the sun of a drivetrain with exactly one (diagnose or sweep take any)")
+    if not (isinstance(speed_swing, (int, float)) and 0 <= speed_swing <= 0.1):
+        raise ParameterError("speed_swing", speed_swing, "must be a fraction in [0, 0.1] (0: no variable-speed case)")
+    for c in study_cases(case, levels, duration):
+        check_resources(c)
+
+
 def run_study(
     case: Case,
     out: str | Path = "study",
@@ -262,10 +277,7 @@ def run_study(
     StudyResult
         The report's path, each case and its result file, the timings [s] and the diagnoses.
     """
-    if not (isinstance(speed_swing, (int, float)) and 0 <= speed_swing <= 0.1):
-        raise ParameterError("speed_swing", speed_swing, "must be a fraction in [0, 0.1] (0: no variable-speed case)")
-    for c in study_cases(case, levels, duration):  # refused before anything starts, not in every worker
-        check_resources(c)
+    check_study(case, levels, duration, speed_swing)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     record = case.simulation.duration if duration is None else duration

@@ -26,9 +26,7 @@ address it connects to that scheduler, whose workers must have geardiag installe
 
 from __future__ import annotations
 
-import ast
 import copy
-import functools
 import hashlib
 import itertools
 import json
@@ -53,11 +51,21 @@ from geardiag import __version__, callable_module
 from geardiag.errors import ParameterError
 from geardiag.features import summarise
 from geardiag.io import store
-from geardiag.io.cache import LOCK_POLL_S, CacheWarning, lock, move_aside, remove_stale_temporaries, unusable
+from geardiag.io.cache import (
+    LOCK_POLL_S,
+    CacheWarning,
+    code_digest,
+    lock,
+    move_aside,
+    remove_stale_temporaries,
+    unusable,
+)
 from geardiag.io.config import case_from_dict, case_to_dict, dumps_case, load_case, read_toml
+from geardiag.io.profile import check_speed_profile
+from geardiag.limits import check_mesh_resolution, check_resources
 from geardiag.model.torsional import modes
 from geardiag.params import Case
-from geardiag.pipeline import check_resources, simulate
+from geardiag.pipeline import simulate
 
 __all__ = ["Axis", "SweepSpec", "SweepReport", "read_sweep", "expand", "case_key", "code_digest", "run_cases", "sweep",
            "TASKS", "dask_client", "CacheWarning"]
@@ -92,8 +100,9 @@ class SweepSpec:
     time_series: bool = False
 
     def __post_init__(self):
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool):
-            raise ParameterError("seed", self.seed, "must be an integer")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ParameterError("seed", self.seed, "must be an integer >= 0 (it seeds numpy's random generator "
+                                                    "with the case's key)")
         if not isinstance(self.time_series, bool):
             raise ParameterError("time_series", self.time_series, "must be true or false")
         if self.noise_snr_db is not None and (not isinstance(self.noise_snr_db, (int, float))
@@ -113,6 +122,11 @@ class SweepSpec:
                                  "zipped axes must all have the same number of values")
         if self.noise_snr_db is not None and not math.isfinite(self.noise_snr_db):
             raise ParameterError("noise_snr_db", self.noise_snr_db, "must be a finite number of dB or omitted")
+        if self.noise_snr_db is not None and self.noise_snr_db < MIN_SNR_DB:
+            raise ParameterError("noise_snr_db", self.noise_snr_db,
+                                 f"must be >= {MIN_SNR_DB:.0f} dB (geardiag.sweep.MIN_SNR_DB) or omitted: below it the "
+                                 "noise's RMS exceeds the signal's by more than 1 / eps of double precision, and every "
+                                 "noisy sample rounds the signal away")
         if self.n_cases > MAX_CASES:
             sizes = " x ".join(str(len(a.values)) for a in self.axes) if self.combine == "product" else "zipped"
             raise ParameterError("axes", f"{self.n_cases:,} cases ({sizes})",
@@ -125,6 +139,12 @@ class SweepSpec:
         sizes = [len(a.values) for a in self.axes]
         return math.prod(sizes) if self.combine == "product" else (sizes[0] if sizes else 0)
 
+
+MIN_SNR_DB = 20 * math.log10(np.finfo(float).eps)
+"""Lowest ``noise_snr_db`` [dB], -313: 20 log10(eps) of double precision. Below it the noise's RMS exceeds the
+signal's RMS by more than 1 / eps, so the signal is below the rounding of a noisy sample and is lost from the
+record itself, not only buried in it (a very low SNR, -40 dB, is a legitimate question: does a diagnosis
+still find the fault)."""
 
 MAX_CASES = 100_000
 """Cases one sweep may have (the product of its axes' lengths): every case is built and checked
@@ -186,10 +206,12 @@ def _axis_values(key: str, value: Any) -> tuple:
         if set(value) == {"start", "stop", "step"}:
             if not value["step"] > 0:
                 raise ParameterError(f"axes.{key}.step", value["step"], "must be > 0")
-            n = math.floor((value["stop"] - value["start"]) / value["step"] + 1e-9) + 1
-            if n > MAX_CASES:
-                raise ParameterError(f"axes.{key}", value, f"gives {n:,} values, above the limit of {MAX_CASES:,} "
+            count = (value["stop"] - value["start"]) / value["step"] + 1e-9  # a float: a step of 1e-300 gives 1e300
+            if not count < MAX_CASES:
+                shown = f"{math.floor(count) + 1:,}" if count < 1e15 else f"{count:.3g}"  # not 300 digits
+                raise ParameterError(f"axes.{key}", value, f"gives {shown} values, above the limit of {MAX_CASES:,} "
                                                            "(geardiag.sweep.MAX_CASES); a larger step")
+            n = math.floor(count) + 1
             return tuple(float(value["start"] + i * value["step"]) for i in range(max(n, 0)))
     raise ParameterError(f"axes.{key}", value,
                          "must be a list of values or a range {start, stop, num} / {start, stop, step}")
@@ -235,7 +257,9 @@ def expand(spec: SweepSpec) -> list[tuple[dict[str, Any], Case]]:
     """Every case of the sweep, validated, with its axis values; raise on the first bad case.
 
     A simulating task's case is also checked against the resource limits of
-    :func:`geardiag.pipeline.check_resources`, so an impossible case stops the sweep before it starts.
+    :func:`geardiag.limits.check_resources` and for a time step that resolves its meshes
+    (:func:`geardiag.limits.check_mesh_resolution`), and every case's speed profile is read
+    (:func:`geardiag.io.profile.check_speed_profile`), so an impossible case stops the sweep before it starts.
     """
     base = case_to_dict(load_case(spec.base))
     keys = [a.key for a in spec.axes]
@@ -249,13 +273,21 @@ def expand(spec: SweepSpec) -> list[tuple[dict[str, Any], Case]]:
             for key, value in labels.items():
                 _set_key(data, key, value)
             case = case_from_dict(data)
+            check_speed_profile(case)
             if spec.task in ("simulate", "timeseries"):
                 check_resources(case)
+                check_mesh_resolution(case)
         except ParameterError as exc:
-            where = ", ".join(f"{k}={v!r}" for k, v in labels.items())
+            where = ", ".join(f"{k}={_short(v)}" for k, v in labels.items())
             raise ParameterError(f"case {i} ({where}): {exc.field}", exc.value, exc.expected) from None
         cases.append((labels, case))
     return cases
+
+
+def _short(value: Any, width: int = 60) -> str:
+    """``repr(value)``, cut to ``width`` characters for an error line."""
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
 
 
 def case_key(case: Case, task: str, options: dict[str, Any] | None = None) -> str:
@@ -272,30 +304,6 @@ def case_key(case: Case, task: str, options: dict[str, Any] | None = None) -> st
     text = "\n".join([task, json.dumps(options or {}, sort_keys=True), __version__, code_digest(), dumps_case(case),
                       *files])
     return hashlib.sha256(text.encode()).hexdigest()[:20]
-
-
-@functools.cache
-def code_digest() -> str:
-    """SHA-256 of geardiag's own source, by relative path: each ``.py`` file's syntax tree without its docstrings
-    and comments (what runs), each ``.toml`` file as it is (the built-in configurations)."""
-    root = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and p.is_file()):
-        digest.update(f"{path.relative_to(root).as_posix()}\n".encode())
-        digest.update(_code_of(path.read_bytes()) if path.suffix == ".py" else path.read_bytes())
-    return digest.hexdigest()
-
-
-def _code_of(source: bytes) -> bytes:
-    """A Python module's syntax tree with every docstring removed, as text."""
-    tree = ast.parse(source)
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
-                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-    return ast.dump(tree).encode()
 
 
 def referenced_files(case: Case) -> list[str]:

@@ -21,7 +21,7 @@ import xarray as xr
 
 from geardiag import sweep
 from geardiag.diagnose.grid import run_grid
-from geardiag.io import store
+from geardiag.io import cache, store
 from geardiag.io.cache import CacheWarning
 from geardiag.io.config import load_case
 
@@ -245,11 +245,11 @@ def test_a_case_key_follows_the_code(monkeypatch):
     files = sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.suffix in (".py", ".toml"))
     assert "analysis/planetary.py" in files and "configs/kumar-roy-2022.toml" in files
     code = 'def f(x):\n    """Twice x."""\n    return 2 * x  # doubled\n'
-    assert sweep._code_of(code.encode()) == sweep._code_of(code.replace("Twice", "Two times").replace("# d", "# D")
+    assert cache._code_of(code.encode()) == cache._code_of(code.replace("Twice", "Two times").replace("# d", "# D")
                                                                .encode())
-    assert sweep._code_of(code.encode()) != sweep._code_of(code.replace("2 * x", "3 * x").encode())
-    assert sweep._code_of(b'def f():\n    """Only a docstring."""\n') == sweep._code_of(b"def f():\n    pass\n")
-    assert len(sweep.code_digest()) == 64 and sweep.code_digest() == sweep.code_digest()
+    assert cache._code_of(code.encode()) != cache._code_of(code.replace("2 * x", "3 * x").encode())
+    assert cache._code_of(b'def f():\n    """Only a docstring."""\n') == cache._code_of(b"def f():\n    pass\n")
+    assert len(cache.code_digest()) == 64 and cache.code_digest() == cache.code_digest()
     case = load_case("kumar-roy-2022")
     first = sweep.case_key(case, "simulate")
     monkeypatch.setattr(sweep, "code_digest", lambda: "0" * 64)

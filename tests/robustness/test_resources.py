@@ -180,9 +180,9 @@ def test_diagnose_refuses_a_record_whose_grid_would_exceed_a_simulation_before_s
     """The steady-state grid is as long as the record: one too long for a simulation is refused, nothing run."""
     import numpy as np
 
-    from geardiag import pipeline
+    from geardiag import limits
 
-    monkeypatch.setattr(pipeline, "MAX_RESULT_BYTES", 2**26)  # 64 MiB: a 20 s grid case at 10 kHz holds more
+    monkeypatch.setattr(limits, "MAX_RESULT_BYTES", 2**26)  # 64 MiB: a 20 s grid case at 10 kHz holds more
     fs, seconds = 2000.0, 20.0
     t = np.arange(int(fs * seconds)) / fs
     x = (1e5 + 1e3 * np.cos(2 * np.pi * 25.2 * t) + 300 * np.cos(2 * np.pi * 83.836 * t)

@@ -6,6 +6,7 @@ Synthetic rig records (CSV, no time column): a 32/80 spur pair whose 32-tooth wh
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,19 +16,7 @@ from geardiag.cli import app
 
 runner = CliRunner()
 FS, HZ = 5000.0, 25.0
-CONFIG = """
-[drivetrain]
-name = "rig"
-input_kind = "motor"
-output_kind = "brake"
-[[drivetrain.parallel]]
-[drivetrain.parallel.wheel]
-teeth = 32
-[drivetrain.parallel.pinion]
-teeth = 80
-[operating]
-rotor_speed_hz = 25.0
-"""
+CONFIG = (Path(__file__).resolve().parents[1] / "configs" / "rig-32-80.toml").read_text()
 
 
 def _record(path, seed, fault=0.0):

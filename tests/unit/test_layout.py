@@ -27,7 +27,7 @@ LAYERS = (
     ("geardiag.solve", "geardiag.channels"),
     ("geardiag.operating", "geardiag.measurement"),
     ("geardiag.io",),
-    ("geardiag.pipeline",),
+    ("geardiag.limits", "geardiag.pipeline"),
     ("geardiag.features", "geardiag.condition"),
     ("geardiag.sweep",),
     ("geardiag.diagnose", "geardiag.baseline"),

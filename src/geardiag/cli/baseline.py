@@ -6,26 +6,37 @@ from pathlib import Path
 
 from rich.table import Table
 
-from geardiag.cli.common import console, fail, load, print_json
+from geardiag.cli.common import as_option, console, fail, load, print_json
 from geardiag.errors import ParameterError, SignalError
-from geardiag.io.config import DEFAULT
+
+OPTIONS = {"rotor_hz": "--rotor-hz", "quantity": "--quantity", "case": "-c CONFIG"}
+"""Library arguments a message may name ("with quantity", "(rotor_hz)", "rotor_hz = ..."), as the command's options."""
 
 
 def run_baseline(signal_path: Path, reference: Path, config: str | None, channel: str | None, quantity: str | None,
-                 fs: float | None, rotor_hz: float | None, as_json: bool, **speed_reference) -> None:
-    """Compare ``signal_path`` with the healthy ``reference`` (:func:`geardiag.baseline.compare_files`) and print it."""
+                 fs: float | None, rotor_hz: float | None, as_json: bool, gears: tuple[str, ...] | None = None,
+                 **speed_reference) -> None:
+    """Compare ``signal_path`` with the healthy ``reference`` (:func:`geardiag.baseline.compare_files`) and print it.
+
+    The case: ``config``, else the one the record (or the reference) stores, else the built-in
+    reference, as the model-based diagnosis resolves it (:func:`geardiag.io.store.case_for`).
+    """
     from dataclasses import replace
 
     from geardiag import baseline
 
-    source = config or DEFAULT
     try:
-        result = baseline.compare_files(signal_path, reference, load(source), channel, quantity=quantity, fs=fs,
-                                        rotor_hz=rotor_hz, **speed_reference)
+        result = baseline.compare_files(signal_path, reference, None if config is None else load(config), channel,
+                                        quantity=quantity, fs=fs, rotor_hz=rotor_hz, gears=gears, **speed_reference)
     except (SignalError, ParameterError) as exc:
-        message = str(exc).replace("(rotor_hz)", "(--rotor-hz)").replace("with quantity", "with --quantity")
+        message = as_option(exc)
+        for argument, option in OPTIONS.items():
+            message = message.replace(f"with {argument}", f"with {option}").replace(f"({argument})", f"({option})")
+            message = option + message[len(argument):] if message.startswith(f"{argument} = ") else message
         fail(f"{signal_path}: {message}" if str(signal_path) not in message else message)
-    result = replace(result, case_source=source)
+    if config is not None:
+        result = replace(result, case_source=config)
+    source = result.case_source
     if as_json:
         print_json({"file": str(signal_path), **result.as_dict()})
         return

@@ -6,6 +6,7 @@ import json
 import os
 import re
 import sys
+import tempfile
 import warnings
 from collections.abc import Sequence
 from dataclasses import replace
@@ -16,15 +17,33 @@ import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
+from typer.core import TyperGroup
 
 from geardiag import __version__
-from geardiag.errors import ParameterError
+from geardiag.errors import ParameterError, SignalError
 from geardiag.io.config import load_case
+from geardiag.io.profile import check_speed_profile
 from geardiag.params import Case, Fault
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+
+
+class _Commands(TyperGroup):
+    """The commands, with one net under them: a library's input error (:class:`geardiag.errors.ParameterError`,
+    :class:`~geardiag.errors.SignalError`) that a command did not turn into its own line ends as the one line
+    too, never as a traceback. (Each command still checks its input first, before anything long.)"""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except (ParameterError, SignalError) as exc:
+            fail(str(exc))
+
+
+# help texts are plain text: their units in brackets ("[s]", "[Hz]") are not rich markup tags to be eaten
+app = typer.Typer(cls=_Commands, add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   help="Model-based diagnosis of gear tooth faults in wind-turbine gearboxes.")
-config_app = typer.Typer(no_args_is_help=True, help="List and print the built-in drivetrain configurations.")
+config_app = typer.Typer(cls=_Commands, no_args_is_help=True, rich_markup_mode=None,
+                         help="List and print the built-in drivetrain configurations.")
 app.add_typer(config_app, name="config")
 
 # tables are wide: 120 columns when the output is not a terminal (a pipe, a file, a test)
@@ -89,8 +108,12 @@ def _one_line_warning(message, category, filename, lineno, line=None) -> str:
 
 
 def check_workers(workers: int | None, option: str = "--workers") -> None:
-    if workers is not None and workers < 1:
-        fail(f"{option} = {workers}: must be an integer >= 1 (worker processes)")
+    """Worker processes of a local cluster: at least 1, at most twice the cores (each is a Python process with
+    its own copy of the model and its compiled kernels; more than the cores only queue for them)."""
+    most = 2 * (os.cpu_count() or 1)
+    if workers is not None and not 1 <= workers <= most:
+        fail(f"{option} = {workers}: must be an integer from 1 to {most} (worker processes: at most twice this "
+             f"machine's {os.cpu_count() or 1} cores)")
 
 
 def _nearest_existing(path: Path) -> Path:
@@ -110,8 +133,19 @@ def check_output_file(path: Path, option: str, *, parents: bool = True) -> None:
         fail(f"{option} = {str(path)!r}: is a folder; give a file name")
     folder = Path(os.path.abspath(path)).parent
     if not parents and not folder.is_dir():
-        fail(f"{option} = {str(path)!r}: the folder {str(folder)!r} does not exist")
+        what = "is a file, not a folder" if folder.exists() else "does not exist"
+        fail(f"{option} = {str(path)!r}: the folder {str(folder)!r} {what}")
     _check_writable_under(folder, path, option)
+
+
+def check_figure_file(path: Path, option: str, *, parents: bool = True) -> None:
+    """:func:`check_output_file`, and a suffix matplotlib writes (.png, .svg, .pdf, ...), before anything is drawn."""
+    check_output_file(path, option, parents=parents)
+    from matplotlib.figure import Figure  # noqa: PLC0415 (only with a figure to write)
+
+    formats = sorted(Figure().canvas.get_supported_filetypes())
+    if path.suffix.lower().lstrip(".") not in formats:
+        fail(f"{option} = {str(path)!r}: a figure file must end in one of {', '.join('.' + f for f in formats)}")
 
 
 def check_output_folder(path: Path, option: str) -> None:
@@ -126,13 +160,21 @@ def _check_writable_under(folder: Path, path: Path, option: str) -> None:
     base = _nearest_existing(folder)
     if not base.is_dir():
         fail(f"{option} = {str(path)!r}: {str(base)!r} is a file, not a folder")
-    if not os.access(base, os.W_OK):
-        fail(f"{option} = {str(path)!r}: the folder {str(base)!r} is not writable")
+    # a file made and removed there: permissions alone do not say (a root user, a read-only or virtual file system)
+    try:
+        with tempfile.TemporaryFile(dir=base):
+            pass
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        fail(f"{option} = {str(path)!r}: the folder {str(base)!r} is not writable ({why})")
 
 
 def load(config: str) -> Case:
+    """The case of ``--config``, its speed profile file read too: a bad value is the config's error, now."""
     try:
-        return load_case(config)
+        case = load_case(config)
+        check_speed_profile(case)
+        return case
     except ParameterError as exc:
         fail(str(exc) if exc.field == "config" else f"{config}: {exc}")
 
@@ -201,6 +243,9 @@ def parse_gears(text: str | None, case: Case | None) -> tuple[str, ...] | None:
     if text is None:
         return None
     gears = tuple(g.strip() for g in text.split(",") if g.strip())
+    twice = sorted({g for g in gears if gears.count(g) > 1})
+    if twice:
+        fail(f"--gears = {text!r}: names {', '.join(twice)} more than once; each gear once, comma separated")
     if case is None:
         if not gears:
             fail(f"--gears = {text!r}: must name at least one gear, e.g. sun,planet_1")
@@ -214,8 +259,8 @@ def parse_gears(text: str | None, case: Case | None) -> tuple[str, ...] | None:
 
 def parse_levels(text: str, option: str) -> tuple[float, ...]:
     """Crack levels from ``0,0.1,0.3``; each in [0, 1]."""
-    try:
-        levels = tuple(float(x) for x in text.split(",") if x.strip())
+    try:  # an empty item ("0,,0.2") is a typo, not a level to drop
+        levels = tuple(float(x) for x in text.split(","))
     except ValueError:
         levels = ()
     if not levels or any(not (0 <= x <= 1) for x in levels):

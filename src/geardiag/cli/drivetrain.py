@@ -17,6 +17,7 @@ from geardiag.cli.common import (
     FaultOption,
     JsonOption,
     app,
+    check_figure_file,
     check_output_file,
     config_app,
     console,
@@ -154,7 +155,7 @@ def stiffness(
     case = with_crack(load(config), crack, fault or ())
     for path, option in ((csv, "--csv"), (plot, "--plot")):
         if path is not None:
-            check_output_file(path, option, parents=False)
+            (check_figure_file if path is plot else check_output_file)(path, option, parents=False)
     if fillet:
         case = replace(case, stiffness=replace(case.stiffness, fillet_foundation=True))
     try:

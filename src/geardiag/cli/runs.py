@@ -56,6 +56,9 @@ def with_operation(case, speed_profile: Path | None, wind_speed: float | None, t
             wind = replace(wind, **{name: value})
         except ParameterError as exc:
             fail(f"{option} = {value!r}: {exc.expected}")
+    if wind_speed is None and op.wind is None:
+        fail(f"--turbulence = {turbulence!r}: needs --wind-speed M_PER_S, the mean wind speed (the config has no "
+             "[operating.wind] table to take it from)")
     return replace(case, operating=replace(op, speed_profile=None, wind=wind))
 
 
@@ -103,7 +106,8 @@ def simulate(
     check_output_file(out, "--out")
 
     from geardiag.io import store
-    from geardiag.pipeline import check_resources, summary
+    from geardiag.limits import check_resources
+    from geardiag.pipeline import summary
     from geardiag.pipeline import simulate as run_simulation
 
     case = with_operation(with_crack(load(config), crack, fault or ()), speed_profile, wind_speed, turbulence)
@@ -124,14 +128,14 @@ def simulate(
         fail(str(exc))
     sim = case.simulation
     crack_text = "healthy" if not case.faults else ", ".join(f.label for f in case.faults)
-    console.print(f"simulating {plain(case.drivetrain.name)}, {crack_text}: {sim.duration:g} s at dt = {sim.dt:g} s "
-                  f"({sim.method}, from {sim.initial}), output {sim.output_rate:g} Hz; {cost.steps:,.0f} steps, "
-                  f"about {cost.bytes / 2**20:,.0f} MB held", soft_wrap=True)
     start = time.perf_counter()
     bar, jobs = progress_bar(), []
 
-    def tell(done, total):  # the bar appears with the first step done, after every check has passed
+    def tell(done, total):  # what runs, and the bar, appear with the first step done, after every check has passed
         if not jobs:
+            console.print(f"simulating {plain(case.drivetrain.name)}, {crack_text}: {sim.duration:g} s at dt = "
+                          f"{sim.dt:g} s ({sim.method}, from {sim.initial}), output {sim.output_rate:g} Hz; "
+                          f"{cost.steps:,.0f} steps, about {cost.bytes / 2**20:,.0f} MB held", soft_wrap=True)
             bar.start()
             jobs.append(bar.add_task("simulate", total=sim.duration))
         bar.update(jobs[0], completed=done)
@@ -193,7 +197,7 @@ def study(
     check_output_folder(out, "--out")
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from geardiag.study import run_study
+    from geardiag.study import check_study, run_study
 
     case = load(config)
     levels = parse_levels(crack_levels, "--crack-levels")
@@ -204,6 +208,10 @@ def study(
         fail(f"--duration = {duration}: must be a finite number of seconds > 0")
     if not (math.isfinite(speed_swing) and 0 <= speed_swing <= 0.1):
         fail(f"--speed-swing = {speed_swing}: must be a fraction in [0, 0.1] (0: no variable-speed case)")
+    try:
+        check_study(case, levels, duration, speed_swing)
+    except ParameterError as exc:
+        fail(str(exc) if exc.field == "config" else f"{config}: {exc}")
     console.print(f"study of {plain(case.drivetrain.name)}: crack levels {', '.join(f'{x:g}' for x in levels)}, "
                   f"{duration:g} s each, output in {plain(out)}")
     start = time.perf_counter()

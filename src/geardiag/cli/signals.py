@@ -16,7 +16,7 @@ from geardiag.cli.common import (
     TachoShaftOption,
     app,
     as_option,
-    check_output_file,
+    check_figure_file,
     check_output_folder,
     check_tacho,
     check_workers,
@@ -30,7 +30,6 @@ from geardiag.cli.common import (
 )
 from geardiag.errors import ParameterError
 from geardiag.frequencies import characteristic_frequencies
-from geardiag.io.config import DEFAULT
 from geardiag.params import Case
 
 # -- diagnosis and spectra -------------------------------------------------------------
@@ -46,21 +45,31 @@ def _read_input(path: Path, channel: str | None, fs: float | None):
 
 
 def _case_for(path: Path, config: str | None) -> tuple[Case, str]:
-    """The case to analyse with: --config, else the case stored in a geardiag NetCDF, else the default."""
-    from geardiag.diagnose import case_of_file
+    """The case to analyse with: --config, else the case stored in a geardiag NetCDF (an invalid one refused),
+    else the built-in reference, saying so (:func:`geardiag.io.store.case_for`)."""
+    from geardiag.io import store
 
     if config is not None:
         return load(config), config
-    stored = case_of_file(path)
-    if stored is not None:
-        return stored, f"the case stored in {path.name}"
-    return load(DEFAULT), DEFAULT
+    try:
+        return store.case_for(path)[:2]
+    except ParameterError as exc:
+        fail(_as_options(str(exc), ARGUMENTS))
+
+
+ARGUMENTS = {"quantity": "--quantity", "rotor_hz": "--rotor-hz", "tacho": "--tacho", "case": "-c CONFIG"}
+"""The library's arguments a message may name, as the diagnose command's options."""
+MODEL_ONLY = ("--levels", "--kind", "--plot", "--cache", "--workers")
+"""Options of the model-based diagnosis: its model grid (levels, kind, cache, workers) and its figures (plot)."""
 
 
 def _as_options(message: str, options: dict[str, str]) -> str:
-    """A library message naming an argument ("give it with quantity", "(rotor_hz)") names the option instead."""
+    """A library message naming an argument ("give it with quantity", "(rotor_hz)", "quantity = ...") names the
+    option instead."""
     for argument, option in options.items():
         message = message.replace(f"with {argument}", f"with {option}").replace(f"({argument})", f"({option})")
+        if message.startswith(f"{argument} = "):
+            message = option + message[len(argument):]
     return message
 
 
@@ -104,8 +113,8 @@ def diagnose(
         "--levels", help="Fault severities of the model grid, comma separated (must include 0).")] = None,
     gears: Annotated[Optional[str], typer.Option(
         "--gears", help="Gears to judge, comma separated (e.g. sun,planet_1); default every gear.")] = None,
-    kind: Annotated[str, typer.Option(
-        "--kind", help="The fault the model grid puts on each gear: crack, spall or missing.")] = "crack",
+    kind: Annotated[Optional[str], typer.Option(
+        "--kind", help="The fault the model grid puts on each gear: crack, spall or missing (default crack).")] = None,
     cache: Annotated[Optional[Path], typer.Option(
         "--cache", help="Folder caching the model grid (default ~/.cache/geardiag/grid).")] = None,
     workers: Annotated[Optional[int], typer.Option("--workers", "-w",
@@ -115,8 +124,8 @@ def diagnose(
         "--plot", help="Folder for spectrum-bands.png (0-35, 35-100, 100-350 Hz) and reference-curve.png.")] = None,
     baseline: Annotated[Optional[Path], typer.Option(
         "--baseline", metavar="REFERENCE", help="Compare with this healthy record of the same machine and channel "
-        "instead of a model: verdict changed/unchanged and which gear's comb (a kinematics-only config suffices).")
-                        ] = None,
+        "instead of a model: verdict changed/unchanged and which gear's comb (a kinematics-only config suffices; "
+        "--gears judges only those gears; the model grid's and figures' options do not apply).")] = None,
 ):
     """Model-based diagnosis of a tooth fault on any gear: findings, verdict, the gear, severity with its interval."""
     check_tacho(tacho, tacho_shaft, tacho_ppr)
@@ -129,9 +138,14 @@ def diagnose(
         if phase_tacho is not None:
             fail(f"--phase-tacho = {phase_tacho}: is for the model-based diagnosis; the baseline compares spectra, "
                  "which need no origin")
+        for option, value in zip(MODEL_ONLY, (levels, kind, plot, cache, workers)):
+            if value is not None:  # no model grid, no figure of a comparison: refused rather than ignored
+                fail(f"{option} = {str(value)!r}: applies to the model-based diagnosis only (its model grid or "
+                     f"figures); --baseline compares two records, without a model: leave {option} out")
         from geardiag.cli.baseline import run_baseline
 
-        return run_baseline(signal_path, baseline, config, channel, quantity, fs, rotor_hz, as_json, **speed_reference)
+        return run_baseline(signal_path, baseline, config, channel, quantity, fs, rotor_hz, as_json,
+                            gears=parse_gears(gears, None), **speed_reference)
     check_workers(workers)
     if plot is not None:
         check_output_folder(plot, "--plot")
@@ -144,23 +158,32 @@ def diagnose(
 
     case = load(config) if config is not None else None
     grid_levels = dg.DEFAULT_LEVELS if levels is None else parse_levels(levels, "--levels")
+    kind = "crack" if kind is None else kind
     if kind not in dg.KINDS:
         fail(f"--kind = {kind!r}: must be one of {', '.join(dg.KINDS)}")
     judged = parse_gears(gears, case)
     if rotor_hz is not None and not (math.isfinite(rotor_hz) and rotor_hz > 0):
         fail(f"--rotor-hz = {rotor_hz}: must be a finite number > 0 Hz")
+    bar = Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   console=err, transient=True)
+    jobs: list = []
+
+    def tell(done, total):  # the bar appears with the grid's first report, after the record's checks have passed
+        if not jobs:
+            bar.start()
+            jobs.append(bar.add_task("model grid (cases)", total=total))
+        bar.update(jobs[0], completed=done, total=total)
+
     try:
-        with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
-                      TimeElapsedColumn(), console=err, transient=True) as bar:
-            job = bar.add_task("model grid (cases)", total=None)
-            result = dg.diagnose_file(signal_path, channel, case=case, quantity=quantity, fs=fs, rotor_hz=rotor_hz,
-                                      **speed_reference, phase_tacho=phase_tacho, levels=grid_levels, gears=judged,
-                                      kind=kind, cache=cache,
-                                      workers=workers,
-                                      progress=lambda done, total: bar.update(job, completed=done, total=total))
+        result = dg.diagnose_file(signal_path, channel, case=case, quantity=quantity, fs=fs, rotor_hz=rotor_hz,
+                                  **speed_reference, phase_tacho=phase_tacho, levels=grid_levels, gears=judged,
+                                  kind=kind, cache=cache, workers=workers, progress=tell)
     except (SignalError, ParameterError) as exc:
-        message = _as_options(as_option(exc), {"quantity": "--quantity", "rotor_hz": "--rotor-hz", "tacho": "--tacho"})
+        message = _as_options(as_option(exc), ARGUMENTS)
         fail(f"{signal_path}: {message}" if str(signal_path) not in message else message)
+    finally:
+        if jobs:
+            bar.stop()
     if config is not None:
         result = replace(result, case_source=config)
     what = result.quantity
@@ -234,7 +257,7 @@ def spectrum(
 ):
     """Amplitude spectrum of one channel with its peaks labelled (no diagnosis); in rotor orders with --orders."""
     if plot is not None:
-        check_output_file(plot, "--plot")
+        check_figure_file(plot, "--plot")
     if tacho is not None and not orders:
         fail(f"--tacho = {tacho}: is the speed reference of an order spectrum; add --orders")
     check_tacho(tacho, tacho_shaft, tacho_ppr)

@@ -58,16 +58,14 @@ from geardiag.features import (
 )
 from geardiag.frequencies import characteristic_frequencies
 from geardiag.io import store
-from geardiag.io.config import DEFAULT, load_case
 from geardiag.io.signals import Signal, as_signal, check_signal, read_signal
 from geardiag.params import Case
-from geardiag.pipeline import check_resources
+from geardiag.limits import check_resources
 
 __all__ = ["KINDS", "candidate_combs", "speed_of", "conditioned_record", "evaluate", "conclude",
-           "diagnose", "case_of_file", "diagnose_file"]
+           "diagnose", "case_of_file", "quantity_of_file", "diagnose_file"]
 
 KINDS = ("crack", "spall", "missing")
-NETCDF_SUFFIXES = (".nc", ".nc4", ".netcdf")
 FOLLOW_SPEED = ("acceleration",)
 """Quantities whose model grid follows a varying record's speed in time (docs/operating.md).
 
@@ -518,13 +516,25 @@ def diagnose(
 
 
 def case_of_file(path: str | Path) -> Case | None:
-    """The case stored in a geardiag NetCDF file (``case_toml``), or None for any other file."""
-    if Path(path).suffix.lower() not in NETCDF_SUFFIXES:
-        return None
-    try:
-        return store.case_of(store.read(path))
-    except (OSError, ValueError, ParameterError):
-        return None
+    """The case a geardiag NetCDF file stores, or None; an invalid one raises (:func:`store.stored_case`)."""
+    return store.stored_case(path)
+
+
+def quantity_of_file(path: str | Path, channel: str, case: Case, quantity: Quantity | str | None = None
+                     ) -> tuple[Quantity | None, str]:
+    """What ``channel`` of file ``path`` measures and how that is known: ``quantity`` ("given"), else the
+    NetCDF channel name ("from the channel name"), else (None, "not said"). A NetCDF channel named as a
+    model quantity says what it measures: a ``quantity`` that differs (``speed:sun`` is ``velocity:sun``) raises."""
+    named = (quantity_of_channel(channel, case.drivetrain, case.sensors)
+             if Path(path).suffix.lower() in store.NETCDF_SUFFIXES else None)
+    if quantity is None:
+        return named, "from the channel name" if named is not None else "not said"
+    if isinstance(quantity, str):
+        quantity = parse_quantity(quantity, case.drivetrain, case.sensors)
+    if named is not None and quantity != named:
+        raise SignalError("quantity", quantity.name, f"contradicts the channel {channel} of {Path(path).name}, which "
+                          f"measures {named.name}: give quantity only for a channel that does not say it")
+    return quantity, "given"
 
 
 def diagnose_file(path: str | Path, channel: str | None = None, *, case: Case | None = None,
@@ -534,9 +544,11 @@ def diagnose_file(path: str | Path, channel: str | None = None, *, case: Case | 
     """:func:`diagnose` one channel of a file (:func:`geardiag.io.signals.read_signal`); ``options`` as there.
 
     The case: ``case``, else the one a geardiag NetCDF stores (``case_toml``; the grid is then
-    simulated like the record), else the built-in reference. The quantity: ``quantity``,
-    else the NetCDF channel name (``"contact_force:sun-planet_1"``; a channel that is no
-    model quantity is an error asking for ``quantity``); a CSV, WAV or TDMS file does not say
+    simulated like the record; an invalid one is an error), else the built-in reference
+    (:func:`geardiag.io.store.case_for`). The quantity: ``quantity`` (one that contradicts the
+    NetCDF channel name is an error, :func:`quantity_of_file`), else the NetCDF channel name
+    (``"contact_force:sun-planet_1"``; one that is no model quantity is an error asking for
+    ``quantity``); a CSV, WAV or TDMS file does not say
     what it measures, so it needs ``quantity`` (an error lists the choices; nothing is
     assumed). The result says where each came from (``case_source``, ``quantity_source``).
 
@@ -575,24 +587,12 @@ def diagnose_file(path: str | Path, channel: str | None = None, *, case: Case | 
     elif tacho_shaft is not None or tacho_ppr is not None or phase_tacho is not None:
         raise SignalError("tacho", None, "must name the tachometer channel when its shaft, pulses per revolution "
                                          "or phase mark are given")
-    like_record = False
-    if case is not None:
-        case_source = "given"
-    else:
-        case = case_of_file(path)
-        case_source, like_record = f"the case stored in {path.name}", case is not None
-        if case is None:
-            case, case_source = load_case(DEFAULT), DEFAULT
-    if quantity is not None:
-        quantity_source = "given"
-    elif path.suffix.lower() in NETCDF_SUFFIXES:
-        quantity = quantity_of_channel(signal.name, case.drivetrain, case.sensors)
-        quantity_source = "from the channel name"
-        if quantity is None:
-            raise SignalError("channel", signal.name, "is not a model quantity (contact_force:MESH, velocity:DOF or "
-                              "acceleration:SENSOR); "
-                              "say what it measures with quantity")
-    else:
+    case, case_source, like_record = store.case_for(path, case)
+    quantity, quantity_source = quantity_of_file(path, signal.name, case, quantity)
+    if quantity is None and path.suffix.lower() in store.NETCDF_SUFFIXES:
+        raise SignalError("channel", signal.name, "is not a model quantity (contact_force:MESH, velocity:DOF or "
+                          "acceleration:SENSOR); say what it measures with quantity")
+    if quantity is None:
         raise SignalError("quantity", None, f"{path.name} does not say what it measures: say it with quantity, "
                           f"{quantity_choices(case.drivetrain, case.sensors)}")
     result = diagnose(signal, case, quantity, like_record=like_record, **options)

@@ -5,11 +5,15 @@
 file on disk may be reused (:func:`unusable`), moving a bad one aside (:func:`move_aside`),
 removing the temporaries of a killed run (:func:`remove_stale_temporaries`) and the lock
 file (``KEY.lock``, holding ``pid@host``) that lets two runs into one folder share the work
-(:func:`lock`).
+(:func:`lock`); and the digest of the code a cached result came from (:func:`code_digest`), part
+of every case's key.
 """
 
 from __future__ import annotations
 
+import ast
+import functools
+import hashlib
 import os
 import socket
 import warnings
@@ -19,7 +23,7 @@ import xarray as xr
 
 from geardiag.io import store
 
-__all__ = ["CacheWarning", "LOCK_POLL_S", "unusable", "move_aside", "remove_stale_temporaries", "lock"]
+__all__ = ["CacheWarning", "LOCK_POLL_S", "unusable", "move_aside", "remove_stale_temporaries", "lock", "code_digest"]
 
 
 class CacheWarning(UserWarning):
@@ -103,3 +107,27 @@ def lock(path: Path) -> bool:
             fh.write(f"{os.getpid()}@{_HOST}")
         return True
     return False
+
+
+@functools.cache
+def code_digest() -> str:
+    """SHA-256 of geardiag's own source, by relative path: each ``.py`` file's syntax tree without its docstrings
+    and comments (what runs), each ``.toml`` file as it is (the built-in configurations)."""
+    root = Path(__file__).resolve().parents[1]  # the geardiag package
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and p.is_file()):
+        digest.update(f"{path.relative_to(root).as_posix()}\n".encode())
+        digest.update(_code_of(path.read_bytes()) if path.suffix == ".py" else path.read_bytes())
+    return digest.hexdigest()
+
+
+def _code_of(source: bytes) -> bytes:
+    """A Python module's syntax tree with every docstring removed, as text."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
+                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()

@@ -141,6 +141,9 @@ def read_toml(path: str | Path, what: str = "config") -> dict[str, Any]:
 def read_case(path: str | Path) -> Case:
     """Read a case from the TOML file ``path`` (relative FRF file paths: relative to the file's folder).
 
+    The speed profile it names is read by its users (:func:`geardiag.io.profile.check_speed_profile`,
+    called by the command line's config loading and by a sweep), not here: this layer reads TOML.
+
     Returns
     -------
     Case

@@ -19,11 +19,17 @@ Channels, by format:
 - CSV (``.csv``, ``.txt``): the column name. The first row names the columns, a unit
   may follow in brackets (``"contact_force [N]"``) and the channel may be given with or
   without it. Time comes from a column named ``time`` or ``t`` (unit s, ms or us in
-  brackets; default s) or from ``sample_rate``; lines starting with ``#`` are skipped.
+  brackets; default s) or ``time_s`` (seconds, as in an operating-profile CSV), or from
+  ``sample_rate``; lines starting with ``#`` are skipped.
 - WAV (``.wav``): the channel index, ``"0"``, ``"1"``, ...; omitted for a mono file.
   Integer samples are scaled to full scale 1 (times ``full_scale``).
-- TDMS (``.tdms``): ``"group/channel"``. The sample rate is 1 / ``wf_increment`` of
-  the channel, or ``sample_rate``; the unit is its ``unit_string`` property.
+- TDMS (``.tdms``): ``"group/channel"``, a channel of numbers (not strings or
+  timestamps). The sample rate is 1 / ``wf_increment`` of the channel, or
+  ``sample_rate``; the unit is its ``unit_string`` property.
+
+Every sample must be finite and at most :data:`LARGEST_SAMPLE` in magnitude. A WAV or TDMS
+file cut short (a header, chunk or segment announcing more bytes than the file holds) is
+refused, not read in part.
 
 :func:`check_signal` then refuses a signal too short for a needed frequency resolution
 (and says how long it must be) or sampled below twice the highest frequency needed.
@@ -42,6 +48,7 @@ import numpy as np
 
 from geardiag.analysis.spectra import record_length
 from geardiag.errors import SignalError
+from geardiag.io.containers import check_tdms_segments, check_wav_chunks
 
 __all__ = ["Signal", "FORMATS", "read_signal", "read_netcdf", "read_csv", "read_wav", "read_tdms",
            "netcdf_channels", "dataset_channel", "dataset_channels", "check_signal", "as_signal"]
@@ -52,6 +59,17 @@ UNIFORM_TOLERANCE = 1e-3
 """Largest deviation of one time step from the median step, as a fraction of it, still taken as uniform."""
 _TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}
 _SHOWN = 40
+LARGEST_SAMPLE = 1e30
+"""Largest magnitude of a sample taken as a measurement [the signal's unit].
+
+No gearbox quantity in SI units comes near it: a multi-megawatt gearbox's mesh force and torque
+are of order 1e7 N and 1e7 N m, a shock acceleration 1e5 m/s^2, a contact pressure 1e9 Pa, and
+even raw int64 ADC counts stay below 9.2e18. A larger value is a file of the wrong scale or
+corrupt bytes. Below it every later stage stays finite in float64 (largest 1.8e308): for N up to
+1e12 samples the fourth-power sums of kurtosis and FM4 stay below 1e12 x 1e120 = 1e132, an FFT
+bin below N x 1e30 = 1e42 and its power below 1e84; near 1e308 the squares overflow to inf, and
+the spectrum and features come out NaN.
+"""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -86,6 +104,16 @@ class Signal:
                 f"{self.name}[{i}]", float(arr[i]),
                 f"samples must be finite; {bad.size} of {arr.size} are NaN or inf, the first at sample {i} "
                 f"(t = {self.start + i / self.sample_rate:.6g} s) in {self.source or 'the input'}",
+            )
+        i = int(np.argmax(np.abs(arr)))
+        if abs(arr[i]) > LARGEST_SAMPLE:
+            beyond = int(np.count_nonzero(np.abs(arr) > LARGEST_SAMPLE))
+            raise SignalError(
+                f"{self.name}[{i}]", float(arr[i]),
+                f"|samples| must be at most {LARGEST_SAMPLE:g}{f' {self.unit}' if self.unit else ''} (far beyond any "
+                f"gearbox quantity in SI units); {beyond} of {arr.size} are larger, the largest at sample {i} "
+                f"(t = {self.start + i / self.sample_rate:.6g} s) in {self.source or 'the input'}: a wrong scale or "
+                "corrupt data",
             )
         arr.setflags(write=False)
         object.__setattr__(self, "samples", arr)
@@ -315,6 +343,10 @@ def _name_and_unit(header: str) -> tuple[str, str]:
     return (m.group(1), m.group(2)) if m else (header.strip(), "")
 
 
+TIME_COLUMNS = ("time", "t", "time_s")
+"""Names (any case) of the column a CSV reader takes as time; ``time_s`` is in seconds, the others in the
+unit in brackets (default s)."""
+
 _SNIFF_BYTES = 65536
 """Bytes of a CSV file looked at for NUL bytes (binary data) before it is parsed."""
 
@@ -323,7 +355,7 @@ def read_csv(path, channel: str | None = None, *, sample_rate: float | None = No
              delimiter: str = ",") -> Signal:
     """One column of a CSV file (channel syntax and time base: module docstring).
 
-    ``time_column`` names the time column when it is not called ``time`` or ``t``.
+    ``time_column`` names the time column when it is not one of :data:`TIME_COLUMNS`.
     With both a time column and ``sample_rate``, they must agree.
     """
     p = _file(path)
@@ -357,7 +389,7 @@ def read_csv(path, channel: str | None = None, *, sample_rate: float | None = No
         raise
     short = [n for n, _ in names]
     if time_column is None:
-        time_at = next((j for j, n in enumerate(short) if n.lower() in ("time", "t")), None)
+        time_at = next((j for j, n in enumerate(short) if n.lower() in TIME_COLUMNS), None)
     else:
         if time_column not in header and time_column not in short:
             raise SignalError("time_column", time_column, f"is not a column of {p.name}; columns: {_listing(header)}")
@@ -377,11 +409,15 @@ def read_csv(path, channel: str | None = None, *, sample_rate: float | None = No
                           f"is not a column of {p.name}; columns: {_listing(header[j] for j in data_columns)}")
     if time_at is None:
         if sample_rate is None:
-            raise SignalError("sample_rate", None, f"{p.name} has no time column (named 'time' or 't'); "
+            accepted = ", ".join(repr(n) for n in TIME_COLUMNS[:-1]) + f" or {TIME_COLUMNS[-1]!r}"
+            raise SignalError("sample_rate", None, f"{p.name} has no time column (named {accepted}, any case); "
                               "give the sample rate in Hz or name the time column")
         rate, start = float(sample_rate), 0.0
     else:
         t_unit = names[time_at][1] or "s"
+        if short[time_at].lower() == "time_s" and t_unit != "s":
+            raise SignalError(f"{header[time_at]}.unit", t_unit, "contradicts the column name, which says seconds: "
+                              f"give [s] or rename the column (time [{t_unit}])")
         if t_unit not in _TIME_UNITS:
             raise SignalError(f"{header[time_at]}.unit", t_unit, f"must be one of {', '.join(_TIME_UNITS)}")
         rate, start = _uniform_rate(table[:, time_at] * _TIME_UNITS[t_unit], f"{p.name}:{header[time_at]}")
@@ -391,35 +427,15 @@ def read_csv(path, channel: str | None = None, *, sample_rate: float | None = No
     return Signal(table[:, col], rate, names[col][0], names[col][1], str(p), start)
 
 
-def _check_wav_data_size(p: Path) -> None:
-    """Refuse a WAV whose data chunk announces more bytes than the file holds (scipy would allocate them all)."""
-    size = p.stat().st_size
-    with p.open("rb") as fh:
-        head = fh.read(12)
-        if len(head) < 12 or head[:4] not in (b"RIFF", b"RIFX") or head[8:12] != b"WAVE":
-            return  # not RIFF WAVE: scipy's reader says what it is
-        endian = "<" if head[:4] == b"RIFF" else ">"
-        pos = 12
-        while pos + 8 <= size:
-            fh.seek(pos)
-            chunk, n = fh.read(4), struct.unpack(endian + "I", fh.read(4))[0]
-            if chunk == b"data":
-                if pos + 8 + n > size:
-                    raise SignalError("path", str(p), f"its header announces {n:,} bytes of samples and the file "
-                                      f"holds {size - pos - 8:,}: a truncated or damaged WAV file")
-                return
-            pos += 8 + n + (n & 1)
-
-
 def read_wav(path, channel: str | None = None, *, full_scale: float = 1.0, unit: str = "") -> Signal:
     """One channel of a WAV file; integer samples scaled so full scale reads ``full_scale`` [unit]."""
     import scipy.io.wavfile
 
     p = _file(path)
-    _check_wav_data_size(p)
+    check_wav_chunks(p)
     try:
         rate, data = scipy.io.wavfile.read(p)
-    except (ValueError, OSError, EOFError) as exc:
+    except (ValueError, OSError, EOFError, struct.error) as exc:  # struct.error: a chunk shorter than its kind
         raise SignalError("path", str(p), f"cannot be read as WAV ({type(exc).__name__}: {exc})") from None
     if data.dtype == np.uint8:
         values = (data.astype(float) - 128.0) / 128.0
@@ -441,10 +457,11 @@ def read_wav(path, channel: str | None = None, *, full_scale: float = 1.0, unit:
 
 
 def read_tdms(path, channel: str | None = None, *, sample_rate: float | None = None) -> Signal:
-    """One channel ``"group/channel"`` of a TDMS file (npTDMS)."""
+    """One channel ``"group/channel"`` of numbers in a TDMS file (npTDMS); a file cut short is refused."""
     from nptdms import TdmsFile
 
     p = _file(path)
+    check_tdms_segments(p)
     try:
         tdms = TdmsFile.read(p)
     except Exception as exc:  # npTDMS raises ValueError, KeyError, struct.error, ... on a bad file
@@ -477,9 +494,14 @@ def read_tdms(path, channel: str | None = None, *, sample_rate: float | None = N
     elif increment is not None and math.isfinite(increment) and increment > 0 and abs(sample_rate * increment - 1) > 1e-6:
         raise SignalError("sample_rate", sample_rate, f"disagrees with wf_increment of {channel} "
                           f"({1 / float(increment):.9g} Hz); omit it")
+    data = np.asarray(ch[:])
+    if data.dtype.kind not in "biuf":  # strings, timestamps and complex numbers are no samples
+        such = f" (values such as {str(data[0])!r:.40})" if data.size else ""
+        raise SignalError(f"{channel}.data_type", getattr(ch.data_type, "__name__", str(data.dtype)),
+                          f"is not numeric{such}: a signal channel of {p.name} must hold integers or floating-point "
+                          "numbers")
     start = float(ch.properties.get("wf_start_offset", 0.0))
-    return Signal(np.asarray(ch[:], dtype=float), sample_rate, channel, str(ch.properties.get("unit_string", "")),
-                  str(p), start)
+    return Signal(data.astype(float), sample_rate, channel, str(ch.properties.get("unit_string", "")), str(p), start)
 
 
 def check_signal(

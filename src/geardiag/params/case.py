@@ -14,7 +14,7 @@ from typing import Literal
 from geardiag.errors import ParameterError
 from geardiag.geometry.tooth import DEFAULT_ROOT_CLAMP, ROOT_CLAMPS
 from geardiag.params.drivetrain import Drivetrain
-from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive
+from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive, _summary
 from geardiag.params.operating import OperatingPoint
 from geardiag.params.sensors import Sensor, check_sensors
 
@@ -239,7 +239,8 @@ class Case:
 
     def __post_init__(self):
         if not (isinstance(self.faults, tuple) and all(isinstance(f, Fault) for f in self.faults)):
-            raise ParameterError("faults", self.faults, "must be a list of fault tables (gear, kind, severity, ...)")
+            raise ParameterError("faults", _summary(self.faults),
+                                 "must be a list of fault tables (gear, kind, severity, ...)")
         gears = self.drivetrain.gears()
         seen: dict[tuple[str, int], int] = {}
         for i, fault in enumerate(self.faults):

@@ -10,7 +10,7 @@ underscore: they belong to the ``params`` package, not to its public API.
 from __future__ import annotations
 
 import math
-from dataclasses import fields
+from dataclasses import fields, is_dataclass
 
 from geardiag.errors import ParameterError
 
@@ -24,16 +24,42 @@ def _key(name: str, toml: str | None = None, scale: float = 1.0, unit: str = "",
     return {"toml": toml or name, "scale": scale, "unit": unit, "doc": doc}
 
 
+class _Summary:
+    """A value shown in an error line by a short description (``[4 PlanetaryStage tables]``), not its repr."""
+
+    __slots__ = ("text",)
+
+    def __init__(self, text: str):
+        self.text = text
+
+    def __repr__(self) -> str:
+        return self.text
+
+
+def _summary(value: object) -> object:
+    """``value`` for an error line: a table (dataclass) or a list of them as its kind and count, else as it is.
+
+    A table's repr is every field of every gear in it (4 kB for four planetary stages); the
+    config file holds the detail.
+    """
+    if is_dataclass(value) and not isinstance(value, type):
+        return _Summary(f"[{type(value).__name__} table]")
+    if isinstance(value, (tuple, list)) and any(is_dataclass(v) for v in value):
+        kinds = sorted({type(v).__name__ for v in value})
+        return _Summary(f"[{len(value)} {'/'.join(kinds)} table{'s' if len(value) != 1 else ''}]")
+    return value
+
+
 def _shown(obj: object, name: str) -> object:
-    """Value of ``obj.name`` in the unit of its config key, for error messages."""
+    """Value of ``obj.name`` in the unit of its config key, for error messages (tables summarised)."""
     for f in fields(obj):  # type: ignore[arg-type]
         if f.name == name:
             value = getattr(obj, name)
             scale = f.metadata.get("scale", 1.0)
             if isinstance(value, float) and scale != 1.0:
                 return value / scale
-            return value
-    return getattr(obj, name)
+            return _summary(value)
+    return _summary(getattr(obj, name))
 
 
 def _check(obj: object, name: str, ok: bool, expected: str) -> None:

@@ -23,7 +23,7 @@ from typing import Literal
 
 from geardiag.errors import ParameterError
 from geardiag.params.drivetrain import Drivetrain, StageParts
-from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive
+from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive, _summary
 
 __all__ = ["Resonance", "PlanetPass", "Accelerometer", "Tachometer", "Sensor", "SensorLocation", "sensor_locations",
            "check_sensors", "SENSOR_KINDS", "G0"]
@@ -208,7 +208,7 @@ def sensor_locations(drivetrain: Drivetrain) -> dict[str, SensorLocation]:
 def check_sensors(sensors: tuple, drivetrain: Drivetrain) -> None:
     """Each sensor against the drivetrain's names; names unique; one acquisition rate for all."""
     if not (isinstance(sensors, tuple) and all(isinstance(s, (Accelerometer, Tachometer)) for s in sensors)):
-        raise ParameterError("sensors", sensors, "must be a list of sensor tables (kind = 'accelerometer' or "
+        raise ParameterError("sensors", _summary(sensors), "must be a list of sensor tables (kind = 'accelerometer' or "
                                                  "'tachometer')")
     places = sensor_locations(drivetrain)
     dofs = drivetrain.dof_names()

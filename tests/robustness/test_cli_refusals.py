@@ -1,0 +1,104 @@
+"""Refusals a fuzzing pass found missing: each was a traceback, a hang, a banner before the error or silent
+nonsense; each must now be the one line (``clirun.assert_refused``) before anything is computed."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from .clirun import assert_refused, cli
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture
+def record(tmp_path):
+    """2 s of a 25.2 Hz line at 10 kHz, a CSV with a time column."""
+    t = np.arange(20_000) / 1e4
+    path = tmp_path / "good.csv"
+    np.savetxt(path, np.column_stack([t, np.sin(2 * np.pi * 25.2 * t)]), delimiter=",", header="time,a1",
+               comments="")
+    return path
+
+
+def test_modes_of_a_kinematics_only_config_is_the_line_not_a_traceback():
+    assert_refused(cli("modes", "-c", EXAMPLES / "spectraquest-gfd.toml"), "rotor_inertia_kg_m2", "kinematics only")
+
+
+@pytest.mark.parametrize("command", [("stiffness",), ("spectrum", "{record}", "--variable", "a1")])
+def test_a_figure_needs_a_suffix_matplotlib_writes(tmp_path, record, command):
+    args = [a.replace("{record}", str(record)) for a in command]
+    assert_refused(cli(*args, "--plot", tmp_path / "x.txt"), "--plot", "must end in one of", ".png", ".svg")
+    assert not (tmp_path / "x.txt").exists()
+
+
+def test_a_file_output_under_a_file_says_so(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    assert_refused(cli("stiffness", "--csv", tmp_path / "afile" / "x.csv"), "--csv", "is a file, not a folder")
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="needs a folder no one can write in, whatever the user")
+def test_a_folder_where_no_file_can_be_made_is_refused_before_simulating():
+    # /proc passes os.access for root: only making a file there tells
+    assert_refused(cli("simulate", "-o", "/proc/x.nc", "--duration", "0.05"), "--out", "not writable")
+
+
+@pytest.mark.parametrize(("rotor_hz", "why"), [("1e-5", "below the spectrum's 0.5 Hz spacing"),
+                                              ("1e-300", "below the spectrum's"),
+                                              ("1e300", "above the record's Nyquist frequency 5000 Hz")])
+def test_a_rotor_speed_whose_mesh_comb_the_spectrum_cannot_hold_is_refused_at_once(record, rotor_hz, why):
+    """At 1e-5 Hz the line catalogue used to list every mesh harmonic up to the band: minutes and gigabytes."""
+    assert_refused(cli("spectrum", record, "--variable", "a1", "--rotor-hz", rotor_hz, trace_memory=True),
+                   "--rotor-hz", why)
+
+
+def test_frequencies_beyond_the_float_range_are_refused():
+    assert_refused(cli("frequencies", "--rotor-hz", "1e308"), "rotor_hz", "beyond the float range")
+
+
+def test_workers_are_bounded_by_the_machine():
+    line = assert_refused(cli("study", "-w", "100000"), "--workers", "from 1 to")
+    assert f"{os.cpu_count()} cores" in line
+
+
+def test_turbulence_without_a_mean_wind_speed_is_refused(tmp_path):
+    """It used to simulate a 7.7 m/s wind no one asked for, with nothing saying so."""
+    assert_refused(cli("simulate", "-o", tmp_path / "x.nc", "--duration", "0.05", "--turbulence", "0.1"),
+                   "--turbulence", "needs --wind-speed")
+
+
+def test_a_gear_named_twice_is_refused_by_name(tmp_path):
+    assert_refused(cli("diagnose", tmp_path / "missing.nc", "--gears", "sun,sun"), "--gears", "sun more than once")
+
+
+def test_an_empty_crack_level_is_a_typo_not_a_level_to_drop():
+    assert_refused(cli("study", "--crack-levels", "0,,0.2"), "--crack-levels")
+
+
+@pytest.mark.parametrize("config", ["spur-rig", "two-stage-planetary"])
+def test_the_study_says_it_needs_one_planetary_stage(tmp_path, config):
+    line = assert_refused(cli("study", "-c", config, "-o", tmp_path / "s"), "planetary stages", "exactly one")
+    assert "faults[0]" not in line and not (tmp_path / "s" / "cases").exists()
+
+
+def test_a_simulation_refused_at_its_start_prints_nothing_but_the_line(tmp_path):
+    run = cli("simulate", "-o", tmp_path / "x.nc", "--wind-speed", "100")
+    assert_refused(run, "--wind-speed", "outside region 2")
+    assert run.stdout.strip() == ""  # no "simulating ..." banner for a run that never started
+
+
+def test_the_help_keeps_its_units():
+    """Brackets in help texts were read as rich markup tags and vanished ("Simulated time .")."""
+    run = cli("simulate", "--help")
+    assert run.exit_code == 0
+    assert "Simulated time [s]" in run.stdout and "[m/s]" in run.stdout
+
+
+def test_a_diagnosis_refused_before_its_grid_prints_no_blank_line_first(record):
+    """The grid's progress bar used to start (and, transient, leave an empty line) before the record was read."""
+    run = cli("diagnose", record, "--channel", "nope", "--quantity", "contact_force:sun-planet_1")
+    assert_refused(run, "nope")
+    assert run.stderr.startswith("error:"), repr(run.stderr[:40])
