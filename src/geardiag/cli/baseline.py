@@ -6,7 +6,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from geardiag.cli.common import as_option, console, fail, load, print_json
+from geardiag.cli.common import as_option, as_options, console, fail, load, print_json
 from geardiag.errors import ParameterError, SignalError
 
 OPTIONS = {"rotor_hz": "--rotor-hz", "quantity": "--quantity", "case": "-c CONFIG"}
@@ -29,10 +29,7 @@ def run_baseline(signal_path: Path, reference: Path, config: str | None, channel
         result = baseline.compare_files(signal_path, reference, None if config is None else load(config), channel,
                                         quantity=quantity, fs=fs, rotor_hz=rotor_hz, gears=gears, **speed_reference)
     except (SignalError, ParameterError) as exc:
-        message = as_option(exc)
-        for argument, option in OPTIONS.items():
-            message = message.replace(f"with {argument}", f"with {option}").replace(f"({argument})", f"({option})")
-            message = option + message[len(argument):] if message.startswith(f"{argument} = ") else message
+        message = as_options(as_option(exc), OPTIONS)
         fail(f"{signal_path}: {message}" if str(signal_path) not in message else message)
     if config is not None:
         result = replace(result, case_source=config)

@@ -78,6 +78,16 @@ def as_option(exc: Exception) -> str:
     return message
 
 
+def as_options(message: str, options: dict[str, str]) -> str:
+    """A library message naming an argument ("give it with quantity", "(rotor_hz)", "quantity = ...") names the
+    option instead."""
+    for argument, option in options.items():
+        message = message.replace(f"with {argument}", f"with {option}").replace(f"({argument})", f"({option})")
+        if message.startswith(f"{argument} = "):
+            message = option + message[len(argument):]
+    return message
+
+
 FaultOption = Annotated[Optional[list[str]], typer.Option(
     "--fault", help="A tooth fault GEAR:KIND:SEVERITY[:TOOTH] (kind crack, spall or missing), e.g. planet_2:crack:0.2; "
                     "repeatable; replaces the config's fault of that kind on that gear.")]

@@ -16,6 +16,7 @@ from geardiag.cli.common import (
     TachoShaftOption,
     app,
     as_option,
+    as_options,
     check_figure_file,
     check_output_folder,
     check_tacho,
@@ -54,23 +55,13 @@ def _case_for(path: Path, config: str | None) -> tuple[Case, str]:
     try:
         return store.case_for(path)[:2]
     except ParameterError as exc:
-        fail(_as_options(str(exc), ARGUMENTS))
+        fail(as_options(str(exc), ARGUMENTS))
 
 
 ARGUMENTS = {"quantity": "--quantity", "rotor_hz": "--rotor-hz", "tacho": "--tacho", "case": "-c CONFIG"}
 """The library's arguments a message may name, as the diagnose command's options."""
 MODEL_ONLY = ("--levels", "--kind", "--plot", "--cache", "--workers")
 """Options of the model-based diagnosis: its model grid (levels, kind, cache, workers) and its figures (plot)."""
-
-
-def _as_options(message: str, options: dict[str, str]) -> str:
-    """A library message naming an argument ("give it with quantity", "(rotor_hz)", "quantity = ...") names the
-    option instead."""
-    for argument, option in options.items():
-        message = message.replace(f"with {argument}", f"with {option}").replace(f"({argument})", f"({option})")
-        if message.startswith(f"{argument} = "):
-            message = option + message[len(argument):]
-    return message
 
 
 TABLE_ROWS = 40
@@ -179,7 +170,7 @@ def diagnose(
                                   **speed_reference, phase_tacho=phase_tacho, levels=grid_levels, gears=judged,
                                   kind=kind, cache=cache, workers=workers, progress=tell)
     except (SignalError, ParameterError) as exc:
-        message = _as_options(as_option(exc), ARGUMENTS)
+        message = as_options(as_option(exc), ARGUMENTS)
         fail(f"{signal_path}: {message}" if str(signal_path) not in message else message)
     finally:
         if jobs:
@@ -301,7 +292,7 @@ def spectrum(
         spec = amplitude_spectrum(signal.samples, signal.sample_rate, window="hann", unit=signal.unit)
         found = labelled_peaks(spec, case, rotor_hz, (lo, hi))
     except SignalError as exc:
-        fail(f"{file}: {_as_options(as_option(exc), {'rotor_hz': '--rotor-hz or --tacho'})}")
+        fail(f"{file}: {as_options(as_option(exc), {'rotor_hz': '--rotor-hz or --tacho'})}")
     unit_of = "order" if orders else "Hz"
     scale = 1 / rotor_hz if orders else 1.0  # [Hz at the mean speed] -> rotor orders
     if plot is not None:
