@@ -9,6 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from geardiag.operating import rotor
+from geardiag.params import Wind
+
 from .clirun import assert_refused, cli
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -68,6 +71,28 @@ def test_turbulence_without_a_mean_wind_speed_is_refused(tmp_path):
     """It used to simulate a 7.7 m/s wind no one asked for, with nothing saying so."""
     assert_refused(cli("simulate", "-o", tmp_path / "x.nc", "--duration", "0.05", "--turbulence", "0.1"),
                    "--turbulence", "needs --wind-speed")
+
+
+def test_a_wind_rotor_the_rigid_body_step_cannot_follow_is_refused(tmp_path):
+    """The spur rig's 0.03 kg m^2 under a wind: the reference's 33 m rotor diverged and the refusal read
+    "drives the rotor to -4.054e+69 Hz"; its own 0.94 m rotor settles in 0.115 s, too fast for 0.05 s steps."""
+    assert_refused(cli("simulate", "-c", "spur-rig", "-o", tmp_path / "x.nc", "--duration", "0.05",
+                       "--wind-speed", "8"), "--wind-speed", "operating.wind.step_s = 0.05", "at most 0.0115 s")
+
+
+def test_a_wind_on_a_gearbox_without_a_rotor_table_turns_a_rotor_of_its_own_size(tmp_path):
+    """two-stage-planetary (5 MW class, 12.1 rpm) at 8 m/s: it used to turn the reference's 33 m rotor at 18 rpm."""
+    out = tmp_path / "x.nc"
+    result = cli("simulate", "-c", "two-stage-planetary", "-o", out, "--duration", "0.2", "--wind-speed", "8",
+                 "--turbulence", "0")
+    assert result.exit_code == 0, result.stderr
+    assert "scaled to the config's nominal point" in result.stdout and "radius 67.6 m" in result.stdout
+    import xarray as xr
+    with xr.open_dataset(out) as ds:
+        rpm = float(ds["rotor_speed"].mean()) * 60
+    wind = Wind.scaled_to(0.201667, 3.946e6, mean_speed=8.0)
+    tsr, _ = rotor.optimum(wind.power_coefficient, wind.pitch)
+    assert rpm == pytest.approx(tsr * 8.0 / wind.rotor_radius * 30 / np.pi, rel=1e-3)  # region 2: 9.15 rpm
 
 
 def test_a_gear_named_twice_is_refused_by_name(tmp_path):

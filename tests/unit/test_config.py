@@ -7,7 +7,7 @@ import pytest
 
 from geardiag.errors import ParameterError
 from geardiag.io.config import builtin_names, builtin_text, case_from_dict, dumps_case, load_case, read_case, write_case
-from geardiag.params import Fault
+from geardiag.params import Fault, Wind
 
 
 def reference_dict():
@@ -111,6 +111,20 @@ def test_a_torque_law_is_refused_beside_a_rotor_that_sets_its_own_torque():
         case_from_dict(data)
     data["operating"]["torque_law"] = "speed-squared"  # the default, written out (a case shown and read again)
     assert case_from_dict(data).operating.wind.turbulence_intensity == 0.1
+
+
+def test_a_wind_table_without_its_rotor_gets_the_rotor_of_its_own_drivetrain():
+    """The 5 MW class gearbox's table used to turn the 250 kN m reference's 33.2 m rotor; --wind-speed scales the same."""
+    data = tomllib.loads(builtin_text("two-stage-planetary"))
+    data["operating"]["wind"] = {"mean_speed_m_per_s": 8.0}
+    wind = case_from_dict(data).operating.wind
+    assert wind == Wind.scaled_to(0.201667, 3.946e6, mean_speed=8.0)
+    assert wind.rotor_radius == pytest.approx(67.57, abs=0.01)
+    data["operating"]["wind"].update(rotor_radius_m=63.0, rated_power_kw=5000.0)  # [N2]'s, as a user would state them
+    stated = case_from_dict(data)
+    assert (stated.operating.wind.rotor_radius, stated.operating.wind.rated_power) == (63.0, 5.0e6)
+    assert stated.operating.wind.hub_height == wind.hub_height  # still scaled: not given
+    assert case_from_dict(tomllib.loads(dumps_case(stated))) == stated  # a stored case reads back as written
 
 
 def test_contact_ratio_below_one_is_rejected():

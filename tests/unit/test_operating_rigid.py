@@ -113,6 +113,41 @@ def test_region_two_is_refused_beyond_rated_speed():
         rigid.wind_profile(Wind(mean_speed=11.0, turbulence_intensity=0.0), J, 5.0, np.random.default_rng(0))
 
 
+def test_a_step_the_rotor_settles_within_is_refused_before_integrating():
+    """A 33 m rotor on a drivetrain of 1 kg m^2 settles in microseconds; RK4 at 0.05 s diverged to 1e69 Hz."""
+    wind = Wind()
+    omega, k = _steady(wind.mean_speed, wind)
+    tau = rigid.time_constant(J, k, omega)
+    assert wind.step <= tau / rigid.STEPS_PER_TIME_CONSTANT  # the reference: 10.8 s against 0.05 s
+    light = J * wind.step * rigid.STEPS_PER_TIME_CONSTANT / tau / 2  # settles in half the steps needed
+    with pytest.raises(ParameterError, match=r"operating.wind.step_s = 0.05: is too coarse .* at most 0.025 s"):
+        rigid.wind_profile(wind, light, 5.0, np.random.default_rng(0))
+    quick = dataclasses.replace(wind, step=0.02)
+    profile = rigid.wind_profile(dataclasses.replace(quick, turbulence_intensity=0.0), light, 5.0,
+                                 np.random.default_rng(0))
+    np.testing.assert_allclose(profile.rotor_speed * 2 * math.pi, omega, rtol=1e-9)
+
+
+@pytest.mark.parametrize("speed_hz, torque", [(0.201667, 3.946e6), (0.368333, 3.241e5), (25.0, 40.0)])
+def test_the_default_rotor_scaled_to_another_nominal_point_keeps_the_reference_proportions(speed_hz, torque):
+    """Wind.scaled_to: the two-stage gearbox's 3.9 MN m at 12.1 rpm used to get the 33 m rotor of 250 kN m."""
+    ref = Wind()
+    assert Wind.scaled_to(0.3, 2.5e5) == ref
+    wind = Wind.scaled_to(speed_hz, torque)
+    omega_ref, k_ref = _steady(ref.mean_speed, ref)
+    omega, k = _steady(wind.mean_speed, wind)
+    nominal = 2 * math.pi * speed_hz
+    # to the 6 significant digits the sizes keep: the steady state of the scaled mean wind sits where the reference's does, relative to the nominal point
+    assert omega / nominal == pytest.approx(omega_ref / (2 * math.pi * 0.3), rel=1e-5)
+    assert k * nominal**2 / torque == pytest.approx(k_ref * (2 * math.pi * 0.3) ** 2 / 2.5e5, rel=1e-5)
+    rated, rated_ref = rotor.rated_rotor_speed(wind.rated_power, k), rotor.rated_rotor_speed(ref.rated_power, k_ref)
+    assert rated / nominal == pytest.approx(rated_ref / (2 * math.pi * 0.3), rel=1e-5)
+    assert wind.hub_height / wind.rotor_radius == pytest.approx(ref.hub_height / ref.rotor_radius, rel=1e-5)
+    assert Wind.scaled_to(speed_hz, torque, mean_speed=6.0, seed=4) == dataclasses.replace(wind, mean_speed=6.0,
+                                                                                           seed=4)
+    assert Wind.scaled_to(speed_hz, None) == ref
+
+
 def test_load_torques_balance_the_rigid_body():
     u = generator_ratio(MODEL)
     t = np.linspace(0, 10, 11)

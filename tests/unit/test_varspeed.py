@@ -121,10 +121,14 @@ def test_a_constant_profile_off_the_nominal_point_is_the_run_at_that_speed(rig, 
 
 
 def test_a_wind_drives_the_simulation(rig):
-    """A small rotor (R = 1 m) in an 8 m/s wind: region 2 puts it near lambda_opt V / R = 10.3 Hz."""
+    """A small rotor (R = 1 m) in an 8 m/s wind: region 2 puts it near lambda_opt V / R = 10.3 Hz.
+
+    On the rig's 0.03 kg m^2 it settles with a time constant of 0.089 s, so the rigid-body step is
+    a tenth of that or less (rigid.STEPS_PER_TIME_CONSTANT)."""
     case = dataclasses.replace(rig, sensors=(), simulation=dataclasses.replace(rig.simulation, duration=0.05,
                                                                                keep=("contact_force",)))
-    wind = Wind(rotor_radius=1.0, hub_height=2.0, rated_power=1e5, mean_speed=8.0, spin_up=1.0, seed=3)
+    wind = Wind(rotor_radius=1.0, hub_height=2.0, rated_power=1e5, mean_speed=8.0, spin_up=1.0, seed=3,
+                step=0.005)
     ds = pipeline.simulate(dataclasses.replace(case, operating=dataclasses.replace(case.operating, wind=wind)))
     assert ds.attrs["operation"] == "wind 8 m/s, turbulence intensity 0.15, seed 3"
     assert 8.0 < float(ds.rotor_speed.mean()) < 12.0 and np.ptp(ds.rotor_speed.values) > 0

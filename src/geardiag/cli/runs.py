@@ -47,7 +47,7 @@ def with_operation(case, speed_profile: Path | None, wind_speed: float | None, t
         if not speed_profile.is_file():
             fail(f"--speed-profile = {str(speed_profile)!r}: does not exist or is not a file")
         return replace(case, operating=replace(op, wind=None, speed_profile=str(speed_profile)))
-    wind = op.wind or Wind()
+    wind = op.wind or Wind.scaled_to(op.rotor_speed, op.input_torque)  # the config's own rotor size
     for option, name, value in (("--wind-speed", "mean_speed", wind_speed),
                                 ("--turbulence", "turbulence_intensity", turbulence)):
         if value is None:
@@ -59,7 +59,10 @@ def with_operation(case, speed_profile: Path | None, wind_speed: float | None, t
     if wind_speed is None and op.wind is None:
         fail(f"--turbulence = {turbulence!r}: needs --wind-speed M_PER_S, the mean wind speed (the config has no "
              "[operating.wind] table to take it from)")
-    return replace(case, operating=replace(op, speed_profile=None, wind=wind))
+    try:
+        return replace(case, operating=replace(op, speed_profile=None, wind=wind))
+    except ParameterError as exc:
+        fail(f"--wind-speed: {exc}")
 
 
 def _operation_option(exc: ParameterError, speed_profile, wind_speed, turbulence) -> str:
@@ -110,7 +113,8 @@ def simulate(
     from geardiag.pipeline import summary
     from geardiag.pipeline import simulate as run_simulation
 
-    case = with_operation(with_crack(load(config), crack, fault or ()), speed_profile, wind_speed, turbulence)
+    base = with_crack(load(config), crack, fault or ())
+    case = with_operation(base, speed_profile, wind_speed, turbulence)
     changes = {k: v for k, v in {"duration": duration, "dt": dt, "method": method, "discard": discard,
                                  "initial": initial}.items() if v is not None}
     try:
@@ -136,6 +140,12 @@ def simulate(
             console.print(f"simulating {plain(case.drivetrain.name)}, {crack_text}: {sim.duration:g} s at dt = "
                           f"{sim.dt:g} s ({sim.method}, from {sim.initial}), output {sim.output_rate:g} Hz; "
                           f"{cost.steps:,.0f} steps, about {cost.bytes / 2**20:,.0f} MB held", soft_wrap=True)
+            if base.operating.wind is None and case.operating.wind is not None:
+                w = case.operating.wind
+                console.print(f"wind {w.mean_speed:g} m/s, turbulence intensity {w.turbulence_intensity:g}, on a rotor "
+                              f"scaled to the config's nominal point (it has no operating.wind table): radius "
+                              f"{w.rotor_radius:.3g} m, hub {w.hub_height:.3g} m, rated {w.rated_power / 1e3:.4g} kW",
+                              soft_wrap=True)
             bar.start()
             jobs.append(bar.add_task("simulate", total=sim.duration))
         bar.update(jobs[0], completed=done)

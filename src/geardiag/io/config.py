@@ -47,7 +47,7 @@ from typing import Any, Literal
 import tomli_w
 
 from geardiag.errors import ParameterError
-from geardiag.params import Accelerometer, Case, Fault, Gear, Material
+from geardiag.params import Accelerometer, Case, Fault, Gear, Material, Wind
 
 __all__ = ["BUILTIN", "builtin_names", "builtin_text", "load_case", "read_case", "read_toml", "resolve_frf_paths",
            "case_from_dict", "case_to_dict", "dumps_case", "write_case", "MAX_CONFIG_BYTES"]
@@ -185,8 +185,32 @@ def case_from_dict(data: dict[str, Any]) -> Case:
     material = data.pop("material", None)
     crack = data.pop("crack", None)
     default_material = Material() if material is None else _build(Material, material, "material")
-    case = _build(Case, data, "", default_material)
+    case = _with_rotor_scaled(_build(Case, data, "", default_material), data.get("operating"))
     return case if crack is None else _with_legacy_crack(case, crack)
+
+
+_ROTOR_SIZE = ("mean_speed", "hub_height", "rotor_radius", "rated_power")
+"""The :class:`Wind` fields :meth:`Wind.scaled_to` sizes to the drivetrain's nominal point."""
+
+
+def _with_rotor_scaled(case: Case, operating: Any) -> Case:
+    """``case`` whose ``[operating.wind]`` table's missing rotor sizes are scaled to its nominal point.
+
+    The command line's ``--wind-speed`` on a config without the table does the same, so a
+    wind's rotor has one default wherever it is given (:meth:`Wind.scaled_to`).
+    """
+    op = case.operating
+    table = operating.get("wind") if isinstance(operating, dict) else None
+    if op.wind is None or not isinstance(table, dict):
+        return case
+    keys = {f.name: f.metadata.get("toml", f.name) for f in dataclasses.fields(Wind)}
+    given = {f.name: getattr(op.wind, f.name) for f in dataclasses.fields(Wind)
+             if f.name not in _ROTOR_SIZE or keys[f.name] in table}
+    try:
+        wind = Wind.scaled_to(op.rotor_speed, op.input_torque, **given)
+        return dataclasses.replace(case, operating=dataclasses.replace(op, wind=wind))
+    except ParameterError as exc:
+        raise exc.within("operating.wind") from None
 
 
 _LEGACY_CRACK = {"level": "severity", "angle_deg": "angle_deg", "tooth": "tooth"}  # [crack] key -> [[faults]] key

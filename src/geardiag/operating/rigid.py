@@ -49,10 +49,17 @@ from geardiag.operating.rotor import aerodynamic_torque, optimum, rated_rotor_sp
 from geardiag.operating.wind import kaimal_length, turbulent_wind
 from geardiag.params import Wind
 
+STEPS_PER_TIME_CONSTANT = 10
+"""Fewest rigid-body steps per time constant tau of the rotor's speed. RK4's amplification of a
+decay exp(-h / tau) per step is R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 at z = -h / tau, off
+exp(z) by about |z|^5 / 120 (1e-7 at a tenth of tau), and |R(z)| > 1 beyond h = 2.785 tau: a
+heavy wind rotor on a light drivetrain settles faster than the step, and the integration
+diverges."""
+
 WIND_RECORD = 600.0
 """Shortest wind record synthesised [s]: the ten-minute period of IEC 61400-1's turbulence statistics."""
 
-__all__ = ["WIND_RECORD", "equivalent_inertia", "generator_ratio", "integrate_speed", "time_constant", "WindRun",
+__all__ = ["STEPS_PER_TIME_CONSTANT", "WIND_RECORD", "equivalent_inertia", "generator_ratio", "integrate_speed", "time_constant", "WindRun",
            "region2_law", "rotor_response", "wind_profile", "load_torques"]
 
 
@@ -160,12 +167,19 @@ def wind_profile(wind: Wind, inertia: float, duration: float, rng: np.random.Gen
     """
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise ParameterError("duration", duration, "must be a finite number of seconds > 0")
+    tsr, k = region2_law(wind)
+    tau = time_constant(inertia, k, tsr * wind.mean_speed / wind.rotor_radius)
+    if wind.step > tau / STEPS_PER_TIME_CONSTANT:
+        raise ParameterError("operating.wind.step_s", wind.step,
+                             f"is too coarse for this drivetrain: its rotor speed settles with the time constant "
+                             f"J_eq / (3 k omega) = {tau:.3g} s (J_eq {inertia:.4g} kg m^2 under a rotor of radius "
+                             f"{wind.rotor_radius:g} m), so the step must be at most {tau / STEPS_PER_TIME_CONSTANT:.3g}"
+                             f" s; or give the rotor that drives it")
     total = wind.spin_up + duration
     steps = int(math.ceil(total / wind.step - 1e-9))
     record = max(WIND_RECORD, (2 * steps + 1) * 0.5 * wind.step)
     v = turbulent_wind(wind.mean_speed, wind.turbulence_intensity, kaimal_length(wind.hub_height), record,
                        0.5 * wind.step, rng, rotor_radius=wind.rotor_radius)[: 2 * steps + 1]
-    tsr, _ = optimum(wind.power_coefficient, wind.pitch)
     run = rotor_response(v, wind, inertia, tsr * wind.mean_speed / wind.rotor_radius)
     first = int(round(wind.spin_up / wind.step))
     time = run.time[first:] - run.time[first]

@@ -10,7 +10,12 @@ from dataclasses import dataclass, field
 
 from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive
 
-__all__ = ["PowerCoefficient", "Wind", "OperatingPoint", "TORQUE_LAWS"]
+__all__ = ["PowerCoefficient", "Wind", "OperatingPoint", "TORQUE_LAWS", "REFERENCE_ROTOR_HZ", "REFERENCE_TORQUE_NM"]
+
+REFERENCE_ROTOR_HZ = 0.3
+"""Rotor speed [Hz] of the nominal point the :class:`Wind` defaults are scaled to (kumar-roy-2022)."""
+REFERENCE_TORQUE_NM = 250e3
+"""Input torque [N m] of that nominal point."""
 
 TORQUE_LAWS = ("speed-squared", "constant")
 """How the input torque follows the speed where a record's speed varies and its torque is not
@@ -97,6 +102,31 @@ class Wind:
     seed: int = field(default=0, metadata=_key("seed"))
     step: float = field(default=0.05, metadata=_key("step", "step_s", unit="s"))
     spin_up: float = field(default=60.0, metadata=_key("spin_up", "spin_up_s", unit="s"))
+
+    @classmethod
+    def scaled_to(cls, rotor_speed: float, input_torque: float | None, **fields) -> Wind:
+        """The default rotor scaled to a drivetrain's nominal point (``rotor_speed`` [Hz], ``input_torque`` [N m]).
+
+        The defaults describe a rotor for the reference's nominal point (class docstring).
+        Another drivetrain gets the rotor of the same proportions for its own point: the
+        same C_p curve and air density, the nominal point the region-2 steady state, so the
+        gain k = T / omega^2 fixes the radius through k ~ R^5 (R = R_ref (k / k_ref)^(1/5));
+        the hub height scales with R, rated rotor speed with the nominal speed (rated
+        power P_ref T omega / (T_ref omega_ref), since k omega^3 = T omega), and the mean
+        wind with omega R (the wind whose steady state is the nominal speed, up to the
+        default's rounding), each to 6 significant digits (a radius to the millimetre; a
+        stored case reads back the same). The reference's own point gives the defaults.
+        ``fields`` override any of them; an unknown torque (None) leaves the defaults.
+        """
+        base = cls()
+        if input_torque is None:
+            return cls(**fields)
+        speed = rotor_speed / REFERENCE_ROTOR_HZ
+        size = (input_torque / REFERENCE_TORQUE_NM / speed**2) ** 0.2  # R / R_ref from k ~ R^5
+        scaled = {"rotor_radius": base.rotor_radius * size, "hub_height": base.hub_height * size,
+                  "rated_power": base.rated_power * input_torque * speed / REFERENCE_TORQUE_NM,
+                  "mean_speed": base.mean_speed * speed * size}
+        return cls(**{**{k: float(f"{v:.6g}") for k, v in scaled.items()}, **fields})
 
     def __post_init__(self):
         _positive(self, "mean_speed", unit=" m/s")
