@@ -90,6 +90,9 @@ def test_a_sun_crack_of_0_1_is_changed_and_names_the_sun(forces, tracked):
     assert doc["verdict"] == "changed" and doc["fault_gear"] == "sun" and doc["evidence"][0]["changed"]
     if tracked:
         assert result.speeds[1].rotor_hz == pytest.approx(ROTOR_HZ, rel=1e-4) and result.speeds[1].consistent
+    # a steady speed is compared with the reference's mean: its segments span no speed to fit a line over
+    assert not result.speed_matched and "not speed-matched" in result.reasons[2]
+    assert not any(c.matched for c in result.changes) and len(doc["domain"]["segment_speeds_hz"]["reference"]) == 8
 
 
 def test_the_comparison_as_a_dataset(forces):
@@ -109,6 +112,7 @@ def test_the_comparison_as_a_dataset(forces):
     assert int(ds.changed.sum()) == len(result.evidence)
     assert ds.line_unit.values.tolist() == [c.unit for c in result.lines]
     assert all("long_name" in ds[name].attrs for name in ds.variables)
+    assert ds.attrs["speed_matched"] == 0 and np.all(np.isnan(ds.speed_slope.values))
 
 
 def test_false_alarm_rate_on_pure_noise_through_the_whole_comparison():

@@ -70,6 +70,71 @@ def test_false_alarm_rate_on_pure_noise_is_the_one_asked_for(k, n):
     assert fired == int(np.sum(np.abs(new[:500].mean(axis=1) - m[:500]) > thresholds[:500]))
 
 
+SEGMENT_SPEEDS = 1 + 0.03 * np.sin(2 * np.pi * (np.arange(8) + 0.5) / 5.3)  # a sine of 5.3 segments' period
+TEST_SPEEDS = 1 + 0.03 * np.sin(2 * np.pi * (np.arange(8) + 0.5) / 5.3 + 1.9)  # the same sine, later
+
+
+def test_a_speed_matched_comparison_keeps_its_false_alarm_rate_where_the_feature_follows_the_speed():
+    """10,000 comparisons at alpha = 5 % of a feature 3 + 20 (v - 1) + N(0, 0.4^2): the matched one within 4.5
+    binomial sigmas of 5 %; the plain one, which takes the speed's course for noise, is off (measured 1.4 %: the
+    spread is inflated, and a test at other speeds then also moves its mean)."""
+    rng = np.random.default_rng(11)
+    trials, alpha = 10_000, 0.05
+    ref = 3 + 20 * (SEGMENT_SPEEDS - 1) + rng.normal(0, 0.4, size=(trials, 8))
+    new = 3 + 20 * (TEST_SPEEDS - 1) + rng.normal(0, 0.4, size=(trials, 8))
+    matched = np.array([change.compare_matched(r, y, SEGMENT_SPEEDS, TEST_SPEEDS, false_alarm=alpha).changed
+                        for r, y in zip(ref, new)])
+    sigma = math.sqrt(alpha * (1 - alpha) / trials)
+    assert abs(matched.mean() - alpha) < 4.5 * sigma, matched.mean()
+    plain = np.array([change.compare(r, y, false_alarm=alpha).changed for r, y in zip(ref, new)])
+    assert abs(plain.mean() - alpha) > 4.5 * sigma, plain.mean()
+
+
+def test_a_speed_matched_comparison_sees_a_shift_the_speed_course_hides():
+    """A rise of 1 (2.5 noise sigmas) on the same feature at 1 %: the matched comparison finds it more than twice
+    as often (measured 80 % against 30 %)."""
+    rng = np.random.default_rng(12)
+    ref = 3 + 20 * (SEGMENT_SPEEDS - 1) + rng.normal(0, 0.4, size=(2000, 8))
+    new = 4 + 20 * (TEST_SPEEDS - 1) + rng.normal(0, 0.4, size=(2000, 8))
+    matched = np.mean([change.compare_matched(r, y, SEGMENT_SPEEDS, TEST_SPEEDS, false_alarm=0.01).changed
+                       for r, y in zip(ref, new)])
+    plain = np.mean([change.compare(r, y, false_alarm=0.01).changed for r, y in zip(ref, new)])
+    assert matched > 0.7 and matched > 2 * plain, (matched, plain)
+
+
+def test_the_speed_matched_threshold_is_the_prediction_interval_of_the_reference_line():
+    v = np.array([0.97, 0.98, 1.0, 1.02, 1.03])
+    x = 2 + 5 * (v - 1) + np.array([0.1, -0.1, 0.05, -0.05, 0.0])
+    u = np.array([1.01, 1.015])
+    c = change.compare_matched(x, [2.2, 2.3], v, u, false_alarm=0.02, allowance=0.1, name="f", unit="dB")
+    slope, intercept = np.polyfit(v, x, 1)
+    s = math.sqrt(np.sum((x - (intercept + slope * v)) ** 2) / 3)
+    svv = np.sum((v - v.mean()) ** 2)
+    assert c.slope == pytest.approx(slope) and c.matched and c.reference_spread == pytest.approx(s)
+    assert c.reference_mean == pytest.approx(intercept + slope * u.mean())
+    expected = change.t_quantile(0.02, 3) * s * math.sqrt(1 / 2 + 1 / 5 + (u.mean() - v.mean()) ** 2 / svv) + 0.1
+    assert c.threshold == pytest.approx(expected) and c.as_dict()["speed_slope"] == pytest.approx(slope)
+    assert not change.compare(x, [2.2, 2.3]).matched and change.compare(x, [2.2, 2.3]).as_dict()["speed_slope"] is None
+    with pytest.raises(SignalError, match="is one speed"):
+        change.compare_matched(x, [2.2], np.ones(5), [1.0])
+
+
+def test_segment_speeds_of_a_ramp_are_its_revolutions_over_their_durations():
+    fs, f0, rate = 1000.0, 5.0, 0.5  # 5 Hz rising by 0.5 Hz/s
+    t = np.arange(20_000) / fs
+    angle = 0.3 + f0 * t + 0.5 * rate * t**2
+    speeds = change.segment_speeds(angle, fs, 50, 10, 5)
+    starts = 1 + 10 * np.arange(5)  # from the first whole revolution, each to its last sample
+    ends = starts + 10 - 1 / 50
+
+    def time(rev):
+        return (-f0 + np.sqrt(f0**2 + 2 * rate * (rev - 0.3))) / rate
+
+    np.testing.assert_allclose(speeds, (ends - starts) / (time(ends) - time(starts)), rtol=1e-6)
+    with pytest.raises(SignalError, match="reach beyond"):
+        change.segment_speeds(angle, fs, 50, 10, 100)
+
+
 def test_an_allowance_only_lowers_the_false_alarm_rate_and_a_shift_inside_it_is_no_change():
     rng = np.random.default_rng(5)
     ref, new = rng.normal(0, 1, (4000, 8)), rng.normal(0, 1, (4000, 8))

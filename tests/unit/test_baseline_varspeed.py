@@ -93,6 +93,20 @@ def test_a_healthy_pair_at_varying_speed_is_unchanged_and_its_sweep_is_tracked(r
         assert variation == pytest.approx(_true_variation(), rel=0.1)
     doc = result.as_dict()
     assert doc["domain"]["domain"] == "order" and doc["domain"]["speed_variation"]["test"] == result.variations[1]
+    # the sweep's segments are judged against the reference's line over their speeds
+    assert result.speed_matched and doc["domain"]["speed_matched"] and "speed-matched" in result.reasons[2]
+    assert all(c.matched for c in result.changes)
+    for speeds, signal, true in zip(result.segment_speeds, (reference, test), (ref_angle, new_angle)):
+        tracked = baseline.rotor_angle(signal, CASE)[0]  # the segments' times, from the angle they were cut by
+        ok = np.isfinite(tracked)
+        t = np.arange(tracked.size)[ok] / FS
+        starts = np.ceil(tracked[ok][0]) + result.segment_revs * np.arange(len(speeds) + 1)
+        times = np.interp(starts, tracked[ok], t)
+        truth = np.diff(np.interp(times, t, true[ok])) / np.diff(times)  # the true mean speed over those times
+        error = np.abs(np.asarray(speeds) / truth - 1)
+        assert np.median(error) < 5e-4, error  # 1.5e-4 measured; a slip of one mesh cycle (SLIP_RAD) at most:
+        assert error.max() < 1.2 / (19 * result.segment_revs), error  # 3.7e-3 measured in one segment
+        assert np.ptp(truth) / np.mean(truth) > 0.03  # 15 revolutions of a 40-revolution sine: well above 1 %
 
 
 def test_a_tracking_started_at_the_top_of_the_sweep_ends_in_a_band_that_just_holds_it(records):

@@ -137,7 +137,8 @@ def test_the_default_rotor_scaled_to_another_nominal_point_keeps_the_reference_p
     omega_ref, k_ref = _steady(ref.mean_speed, ref)
     omega, k = _steady(wind.mean_speed, wind)
     nominal = 2 * math.pi * speed_hz
-    # to the 6 significant digits the sizes keep: the steady state of the scaled mean wind sits where the reference's does, relative to the nominal point
+    # to the 6 significant digits the sizes keep: the scaled mean wind's steady state sits where the reference's
+    # does, relative to the nominal point
     assert omega / nominal == pytest.approx(omega_ref / (2 * math.pi * 0.3), rel=1e-5)
     assert k * nominal**2 / torque == pytest.approx(k_ref * (2 * math.pi * 0.3) ** 2 / 2.5e5, rel=1e-5)
     rated, rated_ref = rotor.rated_rotor_speed(wind.rated_power, k), rotor.rated_rotor_speed(ref.rated_power, k_ref)

@@ -31,6 +31,25 @@ false-alarm rate. Several features are judged at once: with M features each test
 alpha / M, the probability that any of them fires on a healthy record is at most alpha
 (Bonferroni's inequality, [1] Sec. 11.4; :func:`per_feature`), whatever their correlation.
 
+Speed-matched. At a varying speed a feature also follows the speed (a mesh line moves along
+the drivetrain's resonances, the load follows the speed), so the reference's spread over
+segments at different speeds holds that course and a test record at other speeds is
+compared with a mean of other speeds. With each segment's mean speed v_k (relative to the
+reference's mean) the null hypothesis becomes x_k = a + b v_k + e_k, e_k ~ N(0, sigma^2),
+and y_j = a + b u_j + e_j for the test's segments at u_j. Least squares on the reference
+gives a, b and the residual variance s_r^2 = sum (x_k - a - b v_k)^2 / (K - 2), with
+(K - 2) s_r^2 / sigma^2 ~ chi^2_{K-2} independent of a and b ([2]); the prediction
+a + b u at the test's mean speed u has variance sigma^2 (1/K + (u - v_mean)^2 / S_vv),
+S_vv = sum (v_k - v_mean)^2, and is independent of the test's mean (other segments), so
+
+.. math:: T = \\frac{\\bar y - a - b \\bar u}{s_r \\sqrt{1/L + 1/K + (\\bar u - \\bar v)^2 / S_{vv}}}
+          \\sim t_{K-2}
+
+exactly ([2], the prediction of new observations), whatever the slope, 0 included
+(:func:`compare_matched`). It costs one degree of freedom and grows with the distance of the
+test's speed from the reference's mean, so :mod:`geardiag.baseline` uses it only where the
+reference's segments span a speed range the test's mean speed lies in.
+
 Limits. The segments are taken as independent and normal. Levels in dB of sums of many
 spectrum bins and moment ratios over thousands of samples are close to normal; segments of
 a stationary record separated by more than the correlation time of its noise are
@@ -45,6 +64,9 @@ References
 [1] Papoulis A, Pillai SU (2002) Probability, Random Variables and Stochastic Processes,
     4th edn. McGraw-Hill (sampling distributions of the mean and variance of normal
     samples, Student's t; the union bound).
+[2] Draper NR, Smith H (1998) Applied Regression Analysis, 3rd edn. Wiley (the straight line
+    fitted by least squares: the distribution of its residual variance, and the variance
+    of a prediction at a new value of the predictor).
 """
 
 from __future__ import annotations
@@ -58,7 +80,7 @@ import scipy.stats
 from geardiag.errors import SignalError
 
 __all__ = ["DEFAULT_FALSE_ALARM", "Change", "t_quantile", "shift_threshold", "per_feature", "compare",
-           "segment_starts"]
+           "compare_matched", "segment_starts", "segment_speeds"]
 
 DEFAULT_FALSE_ALARM = 0.01
 """Probability that a comparison of two healthy records is called "changed" (all features together).
@@ -115,7 +137,10 @@ class Change:
     ``reference_mean`` and ``reference_spread`` (sample standard deviation) over the
     ``reference_segments``, ``test_mean`` over the ``test_segments``, ``threshold`` the
     largest shift that is no change (:func:`shift_threshold`, the ``allowance`` included),
-    tested at ``false_alarm``; values in ``unit``.
+    tested at ``false_alarm``; values in ``unit``. Speed-matched (:func:`compare_matched`):
+    ``reference_mean`` is the reference's line at the test's mean speed, ``reference_spread``
+    its residual standard deviation and ``slope`` the line's slope [unit per unit relative
+    speed]; NaN when not matched.
     """
 
     name: str
@@ -128,6 +153,12 @@ class Change:
     false_alarm: float
     reference_segments: int
     test_segments: int
+    slope: float = math.nan
+
+    @property
+    def matched(self) -> bool:
+        """Compared against the reference's line over the segments' speeds (:func:`compare_matched`)."""
+        return not math.isnan(self.slope)
 
     @property
     def shift(self) -> float:
@@ -154,7 +185,7 @@ class Change:
                 "reference_spread": self.reference_spread, "test_mean": self.test_mean, "shift": self.shift,
                 "threshold": self.threshold, "allowance": self.allowance, "false_alarm": self.false_alarm,
                 "reference_segments": self.reference_segments, "test_segments": self.test_segments,
-                "changed": self.changed}
+                "speed_slope": None if math.isnan(self.slope) else self.slope, "changed": self.changed}
 
 
 def compare(reference, test, *, false_alarm: float = DEFAULT_FALSE_ALARM, allowance: float = 0.0, name: str = "",
@@ -173,6 +204,55 @@ def compare(reference, test, *, false_alarm: float = DEFAULT_FALSE_ALARM, allowa
     threshold = shift_threshold(spread, ref.size, new.size, false_alarm, allowance)
     return Change(name, unit, float(ref.mean()), spread, float(new.mean()), threshold, float(allowance),
                   float(false_alarm), int(ref.size), int(new.size))
+
+
+def compare_matched(reference, test, reference_speed, test_speed, *, false_alarm: float = DEFAULT_FALSE_ALARM,
+                    allowance: float = 0.0, name: str = "", unit: str = "") -> Change:
+    """The :class:`Change` of ``test`` against the reference's least-squares line over the segments' speeds.
+
+    ``reference_speed`` and ``test_speed`` are each segment's mean speed, relative to any
+    common scale (module docstring, "Speed-matched"). At least three finite reference values
+    at two or more speeds are needed.
+    """
+    ref, new = np.asarray(reference, dtype=float).ravel(), np.asarray(test, dtype=float).ravel()
+    v, u = np.asarray(reference_speed, dtype=float).ravel(), np.asarray(test_speed, dtype=float).ravel()
+    for label, values, speeds, least in (("reference", ref, v, 3), ("test", new, u, 1)):
+        if values.size < least or speeds.size != values.size or not np.all(np.isfinite(values) & np.isfinite(speeds)):
+            raise SignalError(f"{name or 'feature'}.{label}", values.size,
+                              f"needs at least {least} segment values with their speeds, all finite")
+    dv = v - v.mean()
+    svv = float(dv @ dv)
+    if not svv > 0:
+        raise SignalError(f"{name or 'feature'}.reference_speed", float(v[0]), "is one speed: no line to fit")
+    slope = float(dv @ (ref - ref.mean())) / svv
+    residual = ref - ref.mean() - slope * dv
+    spread = math.sqrt(float(residual @ residual) / (ref.size - 2))
+    at = u.mean() - v.mean()
+    k, n = ref.size, new.size
+    threshold = (t_quantile(false_alarm, k - 2) * spread * math.sqrt(1 / n + 1 / k + at**2 / svv)
+                 + float(allowance))  # [2]: the prediction of new observations
+    return Change(name, unit, float(ref.mean() + slope * at), spread, float(new.mean()), threshold, float(allowance),
+                  float(false_alarm), k, n, slope)
+
+
+def segment_speeds(angle, sample_rate: float, samples_per_rev: int, segment_revs: int, count: int) -> np.ndarray:
+    """Mean speed [rev/s] of each of ``count`` consecutive segments of ``segment_revs`` revolutions.
+
+    The segments are those of a record resampled at ``samples_per_rev`` from its first whole
+    revolution of ``angle`` [rev at each sample of a record at ``sample_rate``; NaN where
+    unknown] (:func:`geardiag.analysis.order.angular_resample`, :func:`segment_starts`): each
+    from its first sample to its last, segment_revs - 1 / samples_per_rev revolutions.
+    """
+    theta = np.asarray(angle, dtype=float)
+    t = np.arange(theta.size) / float(sample_rate)
+    ok = np.isfinite(theta)
+    theta, t = theta[ok], t[ok]
+    starts = math.ceil(theta[0] - 1e-9) + segment_revs * np.arange(int(count))
+    span = segment_revs - 1 / samples_per_rev
+    if starts[-1] + span > theta[-1] + 1e-6:
+        raise SignalError("segments", count, f"of {segment_revs} revolutions reach beyond the record's "
+                          f"{theta[-1] - theta[0]:.4g} revolutions")
+    return span / (np.interp(starts + span, theta, t) - np.interp(starts, theta, t))
 
 
 def segment_starts(length: int, segment: int, count: int | None = None) -> np.ndarray:

@@ -37,7 +37,8 @@ def run_baseline(signal_path: Path, reference: Path, config: str | None, channel
     if as_json:
         print_json({"file": str(signal_path), **result.as_dict()})
         return
-    table = Table("feature", "reference", "spread", "test", "shift", "threshold", "changed",
+    table = Table("feature", "reference at the test's speed" if result.speed_matched else "reference", "spread", "test",
+                  "shift", "threshold", "changed",
                   title=f"{result.signal_name} against the healthy {result.reference_name}")
     for c in sorted(result.changes, key=lambda c: -c.ratio):
         table.add_row(c.name, f"{c.reference_mean:.4g}", f"{c.reference_spread:.3g}", f"{c.test_mean:.4g}",

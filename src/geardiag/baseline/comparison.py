@@ -1,55 +1,4 @@
-"""Baseline mode: a record against a healthy record of the same machine, no model needed.
-
-Where no torsional model of a machine exists (a test rig, a gearbox whose inertias and
-stiffnesses nobody knows), the question a condition-monitoring engineer can still answer is
-"has it changed since it was healthy?". :func:`compare` answers it from the kinematics alone
-(tooth numbers and topology: :meth:`geardiag.params.Drivetrain.missing_for_model` may list
-everything else), in a line of stages:
-
-1. **angle**: each record's rotor angle, from the given constant speed or a tachometer, or
-   tracked from the phase of its strongest mesh line (:func:`geardiag.condition.follow_mesh_line`,
-   as the model-based diagnosis tracks it, so a varying speed is followed) at a speed read off
-   the mesh lines and checked against every stage
-   (:meth:`geardiag.analysis.speed.SpeedEstimate.inconsistency`); both records are resampled
-   at constant steps of rotor angle (:func:`geardiag.analysis.order.angular_resample`), so
-   every frequency below is an order (cycles per rotor revolution) and a record whose sample
-   rate is unknown is still read right: only the ratio of its lines to each other matters;
-2. **segments**: the reference is cut into K segments of S whole rotor revolutions, the test
-   into as many of the same length as it holds;
-3. **features** of each segment: RMS [dB] and kurtosis of the record; for each gear, FM0,
-   FM4 and NA4 on the synchronous average of that gear's rotation relative to its mesh
-   (the sun and planets relative to the carrier, the ring on the carrier, a parallel gear on
-   its shaft; NA4 normalised by the reference's mean residual variance, its run history)
-   and the sideband energy ratio of its stage's first mesh line at the gear's repetition
-   frequency; for each gear's comb j f_rep (sun f_s - f_c per planet or n (f_s - f_c) summed,
-   planet f_m / Z_p, ring f_c or n f_c, a parallel gear its shaft rate:
-   :func:`geardiag.frequencies.characteristic_frequencies`), the power of the lines that
-   belong to that gear alone (:func:`geardiag.analysis.gear_combs.exclusive_lines`) over the
-   reference's strongest mesh line, in dB;
-4. **thresholds and verdict** (:mod:`geardiag.analysis.change`): each feature's test mean
-   against the reference segments' mean and spread, at a false-alarm probability alpha / M
-   for M features (alpha = :data:`geardiag.analysis.change.DEFAULT_FALSE_ALARM` for the
-   whole comparison); "changed" when any feature moved past its threshold, and the gear
-   whose comb rose most past its own threshold is ``fault_gear``.
-
-The RMS level moves with the load (a linear drivetrain's vibration scales with its torque),
-so its threshold carries an allowance of 20 log10(1 + ``operating_tolerance``) dB: two
-records of a machine compared at loads 10 % apart must not differ by that alone; NA4, the
-fourth power of the residual over the reference's variance squared, likewise carries
-40 log10(1 + ``operating_tolerance``) dB. Every other feature is a ratio the sensor's gain and
-the load cancel from (the comb levels are relative to a mesh line of the same segment).
-The ratio features are compared in dB (:data:`DB_OF`): a ratio whose denominator is a noisy
-amplitude (FM0 over the mesh harmonics, SER over its carrier) has a heavy upper tail, which
-the t test's normal model misses at the small per-feature false-alarm probabilities of many
-features (measured: 13 % false alarms on pure noise at a 5 % budget with the raw ratios);
-its logarithm, a difference of two log amplitudes, is close to normal. ``gears`` restricts the
-gear features and combs judged to those gears' (a shared comb, ``gear2+gear3``, is kept); RMS and
-kurtosis, the record's own, are always judged.
-
-Quantity: a signal that sums all planets (the sun's speed, a later stage's force) reads the
-summed combs n f_sc and n f_c; any other (one planet's force, an accelerometer, a quantity not
-given) reads every planet's comb, f_sc and f_c, which holds the summed comb as a subset.
-"""
+"""Stages 2-4 of a baseline comparison (:mod:`geardiag.baseline`): segments, features, thresholds, verdict."""
 
 from __future__ import annotations
 
@@ -61,215 +10,40 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from geardiag import __version__, callable_module
+from geardiag import __version__
 from geardiag.analysis import change, indicators
-from geardiag.analysis.gear_combs import comb_amplitudes, comb_level_db, exclusive_lines, relative_levels_db
-from geardiag.analysis.order import (
-    angular_resample,
-    demodulated_angle,
-    difference_signal,
-    residual_signal,
-    synchronous_average,
-)
-from geardiag.analysis.spectra import amplitude_spectrum, window_properties
-from geardiag.analysis.speed import SpeedEstimate, estimate_rotor_speed, estimate_rotor_speed_in_parts
+from geardiag.analysis.gear_combs import comb_amplitudes, comb_level_db, relative_levels_db
+from geardiag.analysis.order import angular_resample, difference_signal, residual_signal, synchronous_average
+from geardiag.analysis.spectra import amplitude_spectrum
+from geardiag.analysis.speed import SpeedEstimate
 from geardiag.channels import Quantity, parse_quantity
-from geardiag.condition import (
-    TRACKING_BAND,
-    Tacho,
-    angle_speed,
-    angle_speed_range,
-    band_clipped,
-    confirm_tracked,
-    follow_mesh_line,
-    read_tacho,
-    tacho_rotor_angle,
-    to_angle_domain,
-)
+from geardiag.condition import Tacho, angle_speed, read_tacho
 from geardiag.errors import ParameterError, SignalError
 from geardiag.frequencies import characteristic_frequencies
 from geardiag.io import store
 from geardiag.io.signals import Signal, as_signal, read_signal
-from geardiag.params import Case, Drivetrain
-
-__all__ = ["DEFAULT_SEGMENTS", "OPERATING_TOLERANCE", "GearPlan", "CombPlan", "gear_plans", "comb_plans",
-           "rotor_angle", "Comparison", "compare", "compare_files"]
-
-DEFAULT_SEGMENTS = 8
-"""Reference segments K: seven degrees of freedom for the spread, each segment an eighth of the record."""
-OPERATING_TOLERANCE = 0.10
-"""Relative load (or gain) difference between two records of one operating point that is no change."""
-TRACKING_ORDERS = 0.1
-"""At a steady speed the tracked line's phase is smoothed to this many rotor orders (speed changes slower than one
-cycle per 10 revolutions); a varying speed is tracked as the model-based diagnosis tracks it (0.5 order)."""
-MESH_HARMONICS = 4
-"""A gear's comb is read up to this many harmonics of its stage's mesh order (the model-based band, 4 f1m)."""
-SIDEBANDS = 6
-"""Sideband pairs of the sideband energy ratio (Hanna et al. 2011)."""
-READ_BAND = 0.45
-"""The band read in the angle domain: below this fraction of the samples per revolution (0.9 of Nyquist)."""
-DB_OF = {"kurtosis": 10, "fm4": 10, "na4": 10, "fm0": 20, "ser": 20}
-"""Ratio features compared in dB: 20 log10 of an amplitude ratio, 10 log10 of a moment ratio."""
+from geardiag.params import Case
+from geardiag.baseline.angle import rotor_angle
+from geardiag.baseline.plans import (
+    DB_OF,
+    DEFAULT_SEGMENTS,
+    OPERATING_TOLERANCE,
+    READ_BAND,
+    SIDEBANDS,
+    CombPlan,
+    GearPlan,
+    comb_plans,
+    gear_plans,
+    judged_gears,
+)
 
 
-@dataclass(frozen=True, slots=True)
-class GearPlan:
-    """One gear as the baseline reads it: orders per rotor revolution.
-
-    ``rotation``: its rotation relative to its mesh (the frame of its synchronous average);
-    ``repetition``: its fault comb's spacing; ``mesh``: its stage's first mesh order.
-    """
-
-    gear: str
-    stage: str
-    teeth: int
-    rotation: float
-    repetition: float
-    mesh: float
-
-
-@dataclass(frozen=True, slots=True)
-class CombPlan:
-    """The comb of one or more gears with the same repetition (``gears``), its top and its own lines."""
-
-    name: str
-    gears: tuple[str, ...]
-    repetition: float
-    top: float
-    harmonics: tuple[int, ...]
-
-
-def gear_plans(drivetrain: Drivetrain, *, summed: bool = False) -> tuple[GearPlan, ...]:
-    """Every gear of ``drivetrain`` with its rotation, comb spacing and mesh order per rotor revolution.
-
-    The planets of a stage are one gear (``planet``, ``planet1``, ...): they share their
-    rotation and comb. ``summed``: the signal sums all planets (module docstring).
-    """
-    freq = characteristic_frequencies(drivetrain, 1.0)
-    out = []
-    for parts in drivetrain.layout():
-        mesh = freq.mesh_hz[parts.key]
-        if parts.planetary:
-            stage, tag = parts.stage, parts.output[3:]
-            n = 1 if not summed else stage.n_planets
-            sun_rel, carrier = freq.shaft_hz[f"sun{tag}_relative"], freq.shaft_hz[f"carrier{tag}"]
-            out += [GearPlan(f"sun{tag}", parts.key, stage.sun.teeth, sun_rel, n * sun_rel, mesh),
-                    GearPlan(f"planet{tag}", parts.key, stage.planet.teeth, freq.shaft_hz[f"planet{tag}_relative"],
-                             freq.fault_hz[f"planet{tag}"], mesh),
-                    GearPlan(f"ring{tag}", parts.key, stage.ring.teeth, carrier, n * carrier, mesh)]
-        else:
-            for gear, teeth in ((parts.input, parts.stage.wheel.teeth), (parts.output, parts.stage.pinion.teeth)):
-                out.append(GearPlan(gear, parts.key, teeth, freq.shaft_hz[gear], freq.fault_hz[gear], mesh))
-    return tuple(out)
-
-
-def _judged(plans: tuple[GearPlan, ...], drivetrain: Drivetrain, names: Sequence[str] | None) -> set[str]:
-    """The plans' gears ``names`` names: the drivetrain's gear names (``planet_2`` is its stage's ``planet``)."""
-    alias = {g.gear: g.gear for g in plans} | {n: f"planet{p.output[3:]}" for p in drivetrain.layout() if p.planetary
-                                               for n in p.gears if n.startswith("planet")}
-    unknown = [n for n in names or () if n not in alias]
-    if names is not None and (unknown or not names):
-        raise SignalError("gears", ",".join(unknown), f"must name gears of {drivetrain.name}: {', '.join(alias)}")
-    return set(alias.values()) if names is None else {alias[n] for n in names}
-
-
-def comb_plans(gears: tuple[GearPlan, ...], mesh_orders: dict[str, float], top: float, segment_revs: int
-               ) -> tuple[CombPlan, ...]:
-    """Combs of ``gears`` (gears of equal repetition merged), each read up to :data:`MESH_HARMONICS` of its
-    stage's mesh order or ``top``, keeping the lines at least a Hann main lobe (2 bins of the spectrum of the
-    whole periods of that comb within ``segment_revs`` revolutions) from every other comb's line, every mesh
-    harmonic of ``mesh_orders`` and 0."""
-    groups: dict[float, list[GearPlan]] = {}
-    for g in gears:
-        key = next((k for k in groups if math.isclose(k, g.repetition, rel_tol=1e-9)), g.repetition)
-        groups.setdefault(key, []).append(g)
-    names = {rep: "+".join(g.gear for g in members) for rep, members in groups.items()}
-    tops = {names[rep]: min(top, MESH_HARMONICS * members[0].mesh) for rep, members in groups.items()}
-    highest = max(tops.values())
-    mesh_lines = [0.0] + [h * m for m in mesh_orders.values() for h in range(1, int(highest // m) + 2)]
-    lobe = window_properties("hann").main_lobe  # [bins]
-    tolerance = {names[rep]: lobe * rep / math.floor(segment_revs * rep + 1e-9) for rep in groups}
-    own = exclusive_lines({names[rep]: rep for rep in groups}, tops, mesh_lines, tolerance)
-    return tuple(CombPlan(names[rep], tuple(g.gear for g in members), rep, tops[names[rep]],
-                          tuple(int(j) for j in own[names[rep]])) for rep, members in groups.items())
-
-
-# -- 1. angle --------------------------------------------------------------------------------
-
-def rotor_angle(signal: Signal, case: Case, rotor_hz: float | None = None,
-                tacho: Tacho | None = None) -> tuple[np.ndarray, SpeedEstimate, str]:
-    """The rotor angle [rev] at each sample of ``signal``, the speed and how the angle was found.
-
-    ``tacho`` given: the angle from its pulses (:func:`geardiag.condition.tacho_rotor_angle`,
-    NaN outside them), the speed its mean. ``rotor_hz`` given: a constant speed (refused where it puts
-    the lowest mesh line beyond :data:`READ_BAND` fs, before anything is resampled). Otherwise
-    the speed is read off the mesh lines
-    (:func:`geardiag.analysis.speed.estimate_rotor_speed`, searched around the case's
-    nominal speed; an estimate the other stages do not confirm is refused; on a record whose
-    whole spectrum shows no mesh line, its middle 1/2 ... 1/32:
-    :func:`geardiag.analysis.speed.estimate_rotor_speed_in_parts`) and the angle
-    tracked from the phase of the strongest mesh line. A confirmed estimate whose line's phase,
-    in +/- TRACKING_BAND and smoothed to :data:`TRACKING_ORDERS` orders, keeps inside that
-    band's taper is a steady speed and is kept as it is. Otherwise the speed varies more than
-    that band holds, and the line is tracked as the model-based diagnosis tracks it
-    (:func:`geardiag.condition.follow_mesh_line`: a band settled on the speed's excursion,
-    smoothed to :data:`geardiag.condition.TRACKING_ORDERS` orders), refused unless the record
-    resampled to that angle shows every stage's line where it puts them
-    (:func:`geardiag.condition.confirm_tracked`); the speed is then the tracked angle's mean.
-    """
-    x, fs = signal.samples, signal.sample_rate
-    t = np.arange(x.size) / fs
-    ratios = characteristic_frequencies(case.drivetrain, 1.0).mesh_hz
-    if tacho is not None and rotor_hz is not None:
-        raise SignalError("rotor_hz", rotor_hz, "give a constant rotor speed or a tachometer, not both")
-    if tacho is not None:
-        angle = tacho_rotor_angle(signal, tacho, case.drivetrain)
-        mean = angle_speed(angle, fs)[0]
-        return angle, SpeedEstimate(mean, tacho.label, mean * ratios["stage1"], math.nan, math.nan), tacho.label
-    if rotor_hz is not None:
-        if not (isinstance(rotor_hz, (int, float)) and math.isfinite(rotor_hz) and rotor_hz > 0):
-            raise SignalError("rotor_hz", rotor_hz, "must be a finite number > 0 Hz")
-        if rotor_hz * (lowest := min(ratios.values())) >= READ_BAND * fs:
-            raise SignalError("rotor_hz", rotor_hz, f"puts the lowest mesh line (order {lowest:.6g}) beyond the "
-                              f"band read ({READ_BAND:g} fs): at most {READ_BAND * fs / lowest:.6g} Hz")
-        f1m = rotor_hz * ratios["stage1"]
-        return rotor_hz * t, SpeedEstimate(float(rotor_hz), "given", f1m, math.nan, math.nan), "constant, given"
-    nominal = case.operating.rotor_speed
-    try:
-        speed = estimate_rotor_speed(x, fs, ratios, nominal, top_hz=0.98 * fs / 2)
-    except SignalError as whole:  # no line stands out: a swept record smears them; a shorter middle stretch
-        if whole.field != "rotor speed":
-            raise
-        speed = estimate_rotor_speed_in_parts(x, fs, ratios, nominal, unchecked=True)
-        if speed is None:
-            raise SignalError(f"{signal.name}: rotor speed", "not found", "no mesh line stands out in the record "
-                              "or its middle stretches; give the rotor speed (rotor_hz) or a tachometer") from None
-    else:
-        if not speed.consistent:  # a line the other stages do not confirm: perhaps another machine's (refused)
-            raise SignalError(f"{signal.name}: rotor speed", f"{speed.rotor_hz:.6g} Hz (estimated)",
-                              speed.inconsistency())
-    stage, centre, _ = max(speed.stage_lines, key=lambda line: line[2])
-    order = ratios[stage]
-    if speed.consistent:  # a steady speed: the strongest line's phase in +/- TRACKING_BAND, smoothed to TRACKING_ORDERS
-        try:
-            angle = demodulated_angle(x, fs, order, (centre * (1 - TRACKING_BAND), centre * (1 + TRACKING_BAND)),
-                                      bandwidth_orders=TRACKING_ORDERS)
-        except SignalError:
-            angle = None
-        if angle is not None:
-            _, low, high = angle_speed_range(angle, fs)
-            if not band_clipped(low, high, centre / order, TRACKING_BAND):  # the tracked speed stays inside its taper
-                return angle, speed, f"tracked from the phase of the {stage} mesh line (order {order:.6g})"
-    angle, band = follow_mesh_line(signal, case.drivetrain, speed.rotor_hz, stage)
-    mean = angle_speed(angle, fs)[0]
-    try:  # every stage's line checked where the tracked angle has sharpened them
-        confirm_tracked(to_angle_domain(signal, angle, mean), case.drivetrain, mean,
-                        f"{speed.source}, {speed.rotor_hz:.6g} Hz")
-    except SignalError as e:
-        raise SignalError(f"{signal.name}: rotor speed", e.value, e.expected) from None
-    speed = replace(speed, rotor_hz=mean, source=f"{speed.source}; mean of the tracked mesh line's phase")
-    return angle, speed, (f"tracked from the phase of the {stage} mesh line (order {order:.6g}, "
-                          f"+/- {100 * band:.3g} % band)")
+MATCH_SPAN = 0.01
+"""Least span of the reference segments' mean speeds, (highest - lowest) / mean, for a speed-matched
+comparison (:func:`geardiag.analysis.change.compare_matched`): below it a line through the segments
+is fitted to their speeds' jitter (0.002 % at a tachometer's constant speed), and the plain
+comparison keeps the degree of freedom the line costs. A choice, not derived: a tenth of the
++/- 5 % sweeps the speed-matched comparison was measured on (docs/operating.md)."""
 
 
 # -- 3. features of one segment --------------------------------------------------------------
@@ -360,6 +134,8 @@ class Comparison:
     reference_name: str = ""
     case_source: str = ""
     variations: tuple[float, float] = (math.nan, math.nan)
+    segment_speeds: tuple[tuple[float, ...], tuple[float, ...]] = ((), ())
+    speed_matched: bool = False
 
     @property
     def evidence(self) -> tuple[change.Change, ...]:
@@ -377,7 +153,10 @@ class Comparison:
             "speed": {"reference": self.speeds[0].as_dict(), "test": self.speeds[1].as_dict()},
             "angle": {"reference": self.angle_sources[0], "test": self.angle_sources[1]},
             "domain": {"domain": "order", "speed_variation": {"reference": self.variations[0],
-                                                              "test": self.variations[1]}},
+                                                              "test": self.variations[1]},
+                       "speed_matched": self.speed_matched,
+                       "segment_speeds_hz": {"reference": list(self.segment_speeds[0]),
+                                             "test": list(self.segment_speeds[1])}},
             "combs": [{"name": c.name, "repetition_orders": c.repetition, "top_order": c.top,
                        "lines": len(c.harmonics)} for c in self.combs],
             "features": [c.as_dict() for c in self.changes],
@@ -406,7 +185,8 @@ class Comparison:
                  "segment_revolutions": self.segment_revs, "reference_rotor_speed_hz": self.speeds[0].rotor_hz,
                  "test_rotor_speed_hz": self.speeds[1].rotor_hz, "reference_angle": self.angle_sources[0],
                  "test_angle": self.angle_sources[1], "domain": "order",
-                 "reference_speed_variation": self.variations[0], "test_speed_variation": self.variations[1]}
+                 "reference_speed_variation": self.variations[0], "test_speed_variation": self.variations[1],
+                 "speed_matched": int(self.speed_matched)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -419,6 +199,7 @@ CHANGE_COLUMNS = (
     ("allowance", "allowance", "shift allowed for the load or gain (operating_tolerance)"),
     ("false_alarm", "false_alarm", "false-alarm probability the row is tested at"),
     ("changed", "changed", "whether |shift| exceeds the threshold"),
+    ("speed_slope", "slope", "slope of the reference's line over its segments' relative speeds (NaN: not matched)"),
 )
 """The variables of :meth:`Comparison.to_xarray`: name, attribute of
 :class:`geardiag.analysis.change.Change`, long name."""
@@ -476,7 +257,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
         raise SignalError("operating_tolerance", operating_tolerance, "must be a fraction in [0, 1)")
     change.per_feature(false_alarm, 1)  # checks the probability before any long computation
     plans = gear_plans(drivetrain, summed=_summed(quantity))
-    judged = _judged(plans, drivetrain, gears)
+    judged = judged_gears(plans, drivetrain, gears)
     gears = tuple(g for g in plans if g.gear in judged)
     mesh_orders = characteristic_frequencies(drivetrain, 1.0).mesh_hz
     slowest = max([1 / g.repetition for g in gears] + [1 / g.rotation for g in gears])
@@ -504,6 +285,15 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
         raise SignalError("sample_rate", reference.sample_rate, "puts every mesh line above the band read")
     combs = tuple(c for c in comb_plans(plans, mesh_orders, READ_BAND * per_rev, segment_revs)  # lines of every gear
                   if c.harmonics and judged & set(c.gears))
+
+    counts = (segments, test_y.size // (segment_revs * per_rev))
+    speeds = tuple(change.segment_speeds(a[0], s.sample_rate, per_rev, segment_revs, n)
+                   for a, s, n in zip(angles, (reference, test), counts))
+    matched, match_reason = _speed_match(*speeds)
+    v, u = (x / speeds[0].mean() for x in speeds)  # relative to the reference's mean speed
+
+    def judge(ref, new, **kw) -> change.Change:  # each feature against the reference at the test's speed
+        return change.compare_matched(ref, new, v, u, **kw) if matched else change.compare(ref, new, **kw)
 
     skip: dict[str, str] = {}
     spec = amplitude_spectrum(ref_y[: segment_revs * per_rev], per_rev)
@@ -535,11 +325,10 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
         allowance[k] = 0.0
     units = {"rms": f"dB re 1 {test.unit or 'unit'}", "comb": "dB re reference", "level": "dB re mesh line",
              **{kind: f"dB ({factor} log10 {kind.upper()})" for kind, factor in DB_OF.items()}}
-    changes = tuple(change.compare(ref_values[k], test_values[k], false_alarm=alpha, allowance=allowance.get(k, 0.0),
-                                   name=k, unit=units.get(k.split(":")[0], "1")) for k in names
-                    if not k.startswith("level:"))
-    levels = {k.split(":", 1)[1]: change.compare(ref_values[k], test_values[k], false_alarm=alpha, name=k,
-                                                 unit=units["level"]) for k in names if k.startswith("level:")}
+    changes = tuple(judge(ref_values[k], test_values[k], false_alarm=alpha, allowance=allowance.get(k, 0.0),
+                          name=k, unit=units.get(k.split(":")[0], "1")) for k in names if not k.startswith("level:"))
+    levels = {k.split(":", 1)[1]: judge(ref_values[k], test_values[k], false_alarm=alpha, name=k,
+                                        unit=units["level"]) for k in names if k.startswith("level:")}
     by_name = {c.name: c for c in changes}
     risen = [(by_name[f"comb:{c.name}"], c) for c in combs if by_name[f"comb:{c.name}"].rose]
     fault = max(risen, key=lambda item: item[0].ratio)[1].name if risen else None
@@ -549,9 +338,9 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
     for c in changed_combs:
         lines.append(levels[c.name])
         ref_db, test_db = (10 * np.log10(np.maximum(v[c.name], 1e-300)) for v in (ref_lines, test_lines))
-        found = [change.compare(ref_db[:, i], test_db[:, i], false_alarm=line_alpha,
-                                name=f"{c.name} line {j} x {c.repetition:.6g} = order {j * c.repetition:.6g}",
-                                unit="dB re mesh line") for i, j in enumerate(c.harmonics)]
+        found = [judge(ref_db[:, i], test_db[:, i], false_alarm=line_alpha,
+                       name=f"{c.name} line {j} x {c.repetition:.6g} = order {j * c.repetition:.6g}",
+                       unit="dB re mesh line") for i, j in enumerate(c.harmonics)]
         lines += sorted(found, key=lambda x: -x.ratio)[:10]
     verdict = "changed" if any(c.changed for c in changes) else "unchanged"
     moved = sorted((c for c in changes if c.changed), key=lambda c: -c.ratio)
@@ -565,11 +354,27 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
                    "no gear's comb rose past its threshold")
     how = (f"{segments} reference segments and {len(next(iter(test_values.values())))} test segments of "
            f"{segment_revs} rotor revolutions; {len(changes)} features each at false-alarm {alpha:.3g} "
-           f"({false_alarm:g} for the comparison)")
+           f"({false_alarm:g} for the comparison); {match_reason}")
     return Comparison(verdict, fault, changes, tuple(lines), (reason, gear_reason, how), float(false_alarm), alpha,
                       segment_revs, combs, (angles[0][1], angles[1][1]), (angles[0][2], angles[1][2]), skip,
                       quantity.name if quantity is not None else "not given (each planet's comb read)",
-                      test.name, reference.name, variations=variations)
+                      test.name, reference.name, variations=variations,
+                      segment_speeds=tuple(tuple(float(x) for x in sp) for sp in speeds), speed_matched=matched)
+
+
+def _speed_match(reference: np.ndarray, test: np.ndarray) -> tuple[bool, str]:
+    """Whether to compare each feature against the reference's line over its segments' speeds [Hz], and why."""
+    span = float(np.ptp(reference) / reference.mean())
+    at = float(test.mean())
+    if span < MATCH_SPAN:
+        return False, (f"not speed-matched: the reference's segments span {100 * span:.3g} % of speed, under "
+                       f"{100 * MATCH_SPAN:g} %")
+    if not reference.min() <= at <= reference.max():
+        return False, (f"not speed-matched: the test's mean speed {at:.6g} Hz lies outside the reference segments' "
+                       f"{reference.min():.6g}-{reference.max():.6g} Hz; compared with the reference's mean")
+    return True, (f"speed-matched: each feature against the reference's line over its segments' speeds "
+                  f"({reference.min():.6g}-{reference.max():.6g} Hz, a {100 * span:.3g} % span), read at the "
+                  f"test's mean {at:.6g} Hz")
 
 
 def compare_files(path: str | Path, reference: str | Path, case: Case | None = None, channel: str | None = None, *,
@@ -597,4 +402,3 @@ def compare_files(path: str | Path, reference: str | Path, case: Case | None = N
                    reference_name=f"{Path(reference).name}:{signals[1].name}", case_source=case_source)
 
 
-callable_module(__name__, compare)  # geardiag.baseline(test, reference, case, ...) calls compare()
