@@ -6,8 +6,9 @@
 Prints a table of ``geardiag.diagnose(..., "acceleration:housing")`` on simulated records of
 kumar-roy-2022 (2 % mesh damping as the config, static start, first 2 s dropped, ``--record``
 seconds kept, the sensor's own noise (seeded per record) plus white noise at ``--snr`` dB of
-the channel's AC RMS), off the grid's operating point (rotor 0.3013 Hz, the grid at 0.301 Hz;
-load as stated, the grid at the config's 250 kN m):
+the channel's AC RMS), off the config's operating point (rotor 0.3013 Hz, the grid there to 5
+digits, :func:`geardiag.diagnose.grid.grid_speed`; it was at 0.301 Hz when grids kept 3; load as
+stated, the grid at the config's 250 kN m):
 
 1. sun crack 0.15 and planet_1 crack 0.2 (neither on the grid's levels below);
 2. 10 healthy records, load 225-275 kN m (+-10 %), noise seeds 0-9: false alarms;

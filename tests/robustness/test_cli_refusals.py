@@ -120,6 +120,8 @@ def test_the_help_keeps_its_units():
     run = cli("simulate", "--help")
     assert run.exit_code == 0
     assert "Simulated time [s]" in run.stdout and "[m/s]" in run.stdout
+    crack = cli("stiffness", "--help")  # and a percent sign is one: the help is not %-formatted
+    assert crack.exit_code == 0 and "10 % of the depth" in crack.stdout and "%%" not in crack.stdout
 
 
 def test_a_diagnosis_refused_before_its_grid_prints_no_blank_line_first(record):

@@ -136,7 +136,7 @@ def stiffness(
     config: ConfigOption = DEFAULT,
     mesh: Annotated[str, typer.Option("--mesh", help="One mesh (e.g. sun-planet_1, gear3-gear4) or 'all'.")] = "all",
     crack: Annotated[
-        Optional[float], typer.Option("--crack", help="Sun crack level, 0-1 (0.1 = 10 %% of the depth to the "
+        Optional[float], typer.Option("--crack", help="Sun crack level, 0-1 (0.1 = 10 % of the depth to the "
                                                       "tooth centre line); default: the config's crack, if any.")
     ] = None,
     fault: FaultOption = None,

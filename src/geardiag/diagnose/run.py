@@ -484,20 +484,20 @@ def diagnose(
         gear, why = unchecked[0]
         raise SignalError("record", f"{signal.duration:.3g} s", f"reads no comb of {quantity.name}; the {gear} "
                           f"comb: {why}")
+    varying, operating, read_with = conditioned.domain == "order", None, None  # a varying record's mean speed:
+    grid_hz = grid_speed(speed.rotor_hz, varying)  # to fewer digits (grid_speed)
     if record_s is None and (any(ring_sensor(case, quantity, c) is not None for c in readable_combs)
-                             or signal.duration > steady_record(readable_combs, grid_speed(speed.rotor_hz))):
-        # A windowed average keeps what does not repeat with the gear as 1 / its revolutions. And a comb
-        # line is compared with the model's line at the record's resolution: lines of other stages lie
-        # within a short grid's resolution of it, which a long record resolves (measured on the gear3
-        # comb at 0.3 Hz: sun-shaft lines 0.076 Hz apart; a 12.3 s grid read 162 f_g3 as 5.4 N where
-        # the 248 s record, noise-free, has 8.4 N, and that difference was called a fault line).
+                             or signal.duration > steady_record(readable_combs, grid_hz)):
+        # A windowed average keeps what does not repeat with the gear as 1 / its revolutions. And a comb line is
+        # compared with the model's line at the record's resolution: lines of other stages lie within a short grid's
+        # resolution of it, which a long record resolves (measured on the gear3 comb at 0.3 Hz: sun-shaft lines
+        # 0.076 Hz apart; a 12.3 s grid read 162 f_g3 as 5.4 N where the noise-free 248 s record has 8.4 N: a "fault").
         record_s = signal.duration
-    operating, read_with = None, None
-    if conditioned.domain == "order" and quantity.variable in FOLLOW_SPEED:  # grid.record_operation
+    if varying and quantity.variable in FOLLOW_SPEED:  # grid.record_operation
         operating, record_s = record_operation(case, conditioned.history, speed.rotor_hz, cache,
                                                like_record=like_record)
         read_with = None if tacho is None else tacho.spec  # the model read as the record: at its tachometer's angle
-    cases = grid_cases(case, speed.rotor_hz, levels, readable_combs, kind, record_s, like_record=like_record,
+    cases = grid_cases(case, grid_hz, levels, readable_combs, kind, record_s, like_record=like_record,
                        sensors=quantity.variable == "acceleration", operating=operating, tacho=read_with)
     try:  # before any case runs: a long record's grid, as long as the record, can exceed what a simulation may hold
         check_resources(cases[0])
@@ -509,7 +509,7 @@ def diagnose(
                       speed_range=conditioned.speed_range)
     sim = cases[0].simulation
     at = (f"the record's speed in time ({cases[0].operating.speed_profile or 'its own operation'}), "
-          f"{record_torque(case.operating)}" if operating is not None else f"{grid_speed(speed.rotor_hz):g} Hz")
+          f"{record_torque(case.operating)}" if operating is not None else f"{cases[0].operating.rotor_speed:g} Hz")
     how = ("as the record was simulated" if like_record else "steady state") + (
         f": from {sim.initial}, {sim.duration - sim.discard:g} s recorded at {at}")
     return replace(result, grid=how, reasons=result.reasons + (conditioned.note,), domain=conditioned.as_dict())
