@@ -32,6 +32,7 @@ import itertools
 import json
 import logging
 import math
+import multiprocessing
 import os
 import re
 import time
@@ -427,6 +428,10 @@ def run_cases(
     progress : callable(done, total), optional
         Called after every finished, skipped or failed case.
     """
+    if getattr(multiprocessing.current_process(), "_inheriting", False):  # the check multiprocessing makes itself
+        raise RuntimeError("geardiag: a model run started while a worker process was importing the main script, "
+                           "which would wait for its parent's cases for ever; put the script's calls under "
+                           "`if __name__ == \"__main__\":` (Dask starts its workers by importing the script again)")
     if task not in TASKS:
         raise ParameterError("task", task, f"must be one of {', '.join(TASKS)}")
     options = dict(options or {})
