@@ -114,7 +114,8 @@ def test_a_torque_law_is_refused_beside_a_rotor_that_sets_its_own_torque():
 
 
 def test_a_wind_table_without_its_rotor_gets_the_rotor_of_its_own_drivetrain():
-    """The 5 MW class gearbox's table used to turn the 250 kN m reference's 33.2 m rotor; --wind-speed scales the same."""
+    """The 5 MW class gearbox's table used to turn the 250 kN m reference's 33.2 m rotor; --wind-speed scales the
+    same."""
     data = tomllib.loads(builtin_text("two-stage-planetary"))
     data["operating"]["wind"] = {"mean_speed_m_per_s": 8.0}
     wind = case_from_dict(data).operating.wind

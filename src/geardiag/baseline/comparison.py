@@ -58,7 +58,7 @@ def _tsa_metrics(y: np.ndarray, per_rev: int, gear: GearPlan) -> tuple[float, fl
 
 def _segment_features(y: np.ndarray, per_rev: int, gears, combs, mesh_order: float, skip: dict[str, str]
                       ) -> tuple[dict[str, float], dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Features of one segment (module docstring), its comb lines [dB re the mesh line], and TSA residuals."""
+    """Features of one segment (:mod:`geardiag.baseline`), its comb lines [dB re the mesh line], and TSA residuals."""
     ac = y - y.mean()
     out = {"rms": 20 * math.log10(indicators.rms(ac)), "kurtosis": indicators.kurtosis(ac)}
     spec = amplitude_spectrum(y, per_rev, window="hann")
@@ -214,7 +214,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
             tacho: Tacho | None = None, reference_tacho: Tacho | None = None, segments: int = DEFAULT_SEGMENTS,
             false_alarm: float = change.DEFAULT_FALSE_ALARM,
             operating_tolerance: float = OPERATING_TOLERANCE, gears: Sequence[str] | None = None) -> Comparison:
-    """Compare ``test`` with the healthy ``reference`` record of the same machine and sensor (module docstring).
+    """Compare ``test`` with the healthy ``reference`` record of the same machine and sensor (:mod:`geardiag.baseline`).
 
     Parameters
     ----------
@@ -237,7 +237,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
     operating_tolerance : float
         Relative load difference that is no change (the RMS level's allowance).
     gears : sequence of str, optional
-        The gears to judge (default every gear; module docstring).
+        The gears to judge (default every gear; :mod:`geardiag.baseline`).
 
     Returns
     -------
@@ -305,7 +305,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
             variance = float(np.mean([np.var(r) for r in ref_res[gear]]))
             ref_values[f"na4:{gear}"], test_values[f"na4:{gear}"] = _na4(ref_res[gear], variance), \
                 _na4(test_res[gear], variance)
-    for values in (ref_values, test_values):  # ratios in dB: closer to normal than the ratios (module docstring)
+    for values in (ref_values, test_values):  # ratios in dB: closer to normal than the ratios (package docstring)
         for k in values:
             kind = k.split(":")[0]
             if kind in DB_OF:
@@ -319,7 +319,7 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
         if k not in names:
             skip.setdefault(k, "undefined on some segment")
     alpha = change.per_feature(false_alarm, len([k for k in names if not k.startswith("level:")]))
-    load = 1 + operating_tolerance  # a level scales with the load: its allowance (module docstring)
+    load = 1 + operating_tolerance  # a level scales with the load: its allowance (package docstring)
     allowance = {"rms": 20 * math.log10(load), **{k: 40 * math.log10(load) for k in names if k.startswith("na4:")}}
     for k in [k for k in names if k.startswith("level:")]:
         allowance[k] = 0.0

@@ -60,7 +60,7 @@ def gear_plans(drivetrain: Drivetrain, *, summed: bool = False) -> tuple[GearPla
     """Every gear of ``drivetrain`` with its rotation, comb spacing and mesh order per rotor revolution.
 
     The planets of a stage are one gear (``planet``, ``planet1``, ...): they share their
-    rotation and comb. ``summed``: the signal sums all planets (module docstring).
+    rotation and comb. ``summed``: the signal sums all planets (:mod:`geardiag.baseline`).
     """
     freq = characteristic_frequencies(drivetrain, 1.0)
     out = []

@@ -59,8 +59,8 @@ diverges."""
 WIND_RECORD = 600.0
 """Shortest wind record synthesised [s]: the ten-minute period of IEC 61400-1's turbulence statistics."""
 
-__all__ = ["STEPS_PER_TIME_CONSTANT", "WIND_RECORD", "equivalent_inertia", "generator_ratio", "integrate_speed", "time_constant", "WindRun",
-           "region2_law", "rotor_response", "wind_profile", "load_torques"]
+__all__ = ["STEPS_PER_TIME_CONSTANT", "WIND_RECORD", "equivalent_inertia", "generator_ratio", "integrate_speed",
+           "time_constant", "WindRun", "region2_law", "rotor_response", "wind_profile", "load_torques"]
 
 
 def equivalent_inertia(model: TorsionalModel) -> float:
@@ -173,8 +173,8 @@ def wind_profile(wind: Wind, inertia: float, duration: float, rng: np.random.Gen
         raise ParameterError("operating.wind.step_s", wind.step,
                              f"is too coarse for this drivetrain: its rotor speed settles with the time constant "
                              f"J_eq / (3 k omega) = {tau:.3g} s (J_eq {inertia:.4g} kg m^2 under a rotor of radius "
-                             f"{wind.rotor_radius:g} m), so the step must be at most {tau / STEPS_PER_TIME_CONSTANT:.3g}"
-                             f" s; or give the rotor that drives it")
+                             f"{wind.rotor_radius:g} m), so the step must be at most "
+                             f"{tau / STEPS_PER_TIME_CONSTANT:.3g} s; or give the rotor that drives it")
     total = wind.spin_up + duration
     steps = int(math.ceil(total / wind.step - 1e-9))
     record = max(WIND_RECORD, (2 * steps + 1) * 0.5 * wind.step)
