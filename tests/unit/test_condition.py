@@ -313,14 +313,16 @@ def test_a_grid_at_a_constant_speed_is_the_same_whatever_the_torque_law():
     assert case_key(held, "simulate", {}) != case_key(CASE, "simulate", {})  # the record's own case keeps its law
 
 
-def test_the_grid_runs_at_the_records_speed_to_five_digits():
+def test_a_steady_records_grid_runs_at_its_speed_to_five_digits():
     """Three digits put two-stage-planetary's 0.201667 Hz grid at 0.202 Hz, 0.17 % off: that read noise-free sun2
-    cracks of 0.25 and 0.35 as 0.238 and 0.334; at 0.20167 Hz they read 0.24994 and 0.34992 (grid_speed)."""
+    cracks of 0.25 and 0.35 as 0.238 and 0.334; at 0.20167 Hz they read 0.24994 and 0.34992 (grid_speed).
+    A varying record's mean speed keeps 3 digits, so a drift about the nominal speed shares the steady grid."""
     from geardiag.diagnose.grid import grid_cases, grid_speed
 
     combs = gear_combs(CASE.drivetrain)[:1]
     assert {c.operating.rotor_speed for c in grid_cases(CASE, 0.201667, (0.0, 0.2), combs)} == {0.20167}
-    assert grid_speed(0.201667) == 0.20167 and grid_speed(0.3000004) == 0.3 and grid_speed(0.29987) == 0.29987
+    assert grid_speed(0.201667) == 0.20167 and grid_speed(0.3000004) == 0.3
+    assert grid_speed(0.201667, varying=True) == 0.202 and grid_speed(0.29987, varying=True) == 0.3
     for hz in np.geomspace(0.01, 100, 57):
         assert abs(grid_speed(hz) / hz - 1) <= 5e-5
 

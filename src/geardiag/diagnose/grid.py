@@ -43,8 +43,9 @@ from geardiag.operating import OperatingProfile, equivalent_inertia, profile_sta
 from geardiag.params import Case, Damping, OperatingPoint, Tachometer
 from geardiag.params.operating import TORQUE_LAWS
 
-__all__ = ["DEFAULT_LEVELS", "GRID_DISCARD_S", "GRID_MIN_RECORD_S", "SPEED_DIGITS", "grid_speed", "steady_record",
-           "grid_cases", "default_cache", "lead_in", "record_profile", "record_torque", "record_operation",
+__all__ = ["DEFAULT_LEVELS", "GRID_DISCARD_S", "GRID_MIN_RECORD_S", "STEADY_SPEED_DIGITS", "VARYING_SPEED_DIGITS",
+           "grid_speed", "steady_record", "grid_cases",
+           "default_cache", "lead_in", "record_profile", "record_torque", "record_operation",
            "run_grid", "gear_grid", "ModelReference", "model_orders", "model_reference"]
 
 DEFAULT_LEVELS = (0.0, 0.05, 0.1, 0.15, 0.25, 0.35, 0.5, 0.65, 0.8)
@@ -54,22 +55,30 @@ GRID_DISCARD_S = 2.0
 GRID_MIN_RECORD_S = 8.0
 
 
-SPEED_DIGITS = 5
-"""Significant digits of the grid's rotor speed (:func:`grid_speed`)."""
+STEADY_SPEED_DIGITS = 5
+"""Significant digits of a steady record's grid speed (:func:`grid_speed`)."""
+VARYING_SPEED_DIGITS = 3
+"""Significant digits of the mean speed a record read in the order domain gets its grid at."""
 
 
-def grid_speed(rotor_hz: float) -> float:
-    """The rotor speed the grid is simulated at: :data:`SPEED_DIGITS` significant digits, so nearby estimates
-    share a cache, at most 0.005 % from the signal's speed.
+def grid_speed(rotor_hz: float, varying: bool = False) -> float:
+    """The rotor speed the grid is simulated at, rounded so that nearby estimates share a cache.
 
-    Three digits (up to 0.5 %, 0.17 % at two-stage-planetary's 0.201667 Hz) were not enough: that
-    0.17 % read noise-free sun2 cracks of 0.25 and 0.35 on its sun2-planet2_1 force as 0.238 and
-    0.334 (a comb line near a mode moves with the speed); at 4 digits (0.016 % off) 0.2494 and
-    0.3492, at 5 (0.0015 %) 0.24994 and 0.34992. A varying record's mean speed too: on a wind
-    record of that gearbox (mean 0.133263 Hz) the mean-speed grid at 0.133 Hz read a sun2 crack of
-    0.3 as 0.197, at 0.13326 Hz as 0.218 (the rest of that gap: docs/operating.md).
+    A steady record's speed to :data:`STEADY_SPEED_DIGITS` significant digits, at most
+    0.005 % from the signal's. Three digits (up to 0.5 %, 0.17 % at two-stage-planetary's
+    0.201667 Hz) were not enough: that 0.17 % read sun2 cracks of 0.25 and 0.35 as 0.238
+    and 0.334 on its noise-free sun2-planet2_1 force (a comb line near a mode moves with the
+    speed); at 4 digits (0.016 % off) 0.2494 and 0.3492, at 5 (0.0015 %) 0.24994 and 0.34992.
+    ``varying``: the mean speed of a record read in the order domain, whose grid stands for a
+    sweep the mean speed only summarises, to :data:`VARYING_SPEED_DIGITS` digits. No rounding
+    is right there: the mean-speed grid's reading moves with its speed at the 0.1 % level,
+    and neither way won. The reference's must-show table (8 records) is the same to the third
+    decimal at 3 and at 5 digits. The study's +/- 3 % case read a crack of 0.3 as 0.298 at
+    3 digits (0.3 Hz, the steady grid shared) and as 0.314 [0.304, 0.322] at 5, its truth
+    outside and a fresh grid costing 92 s. A two-stage-planetary wind record read 0.3 as 0.197
+    at 3 digits and 0.218 at 5 (docs/operating.md, "Another gearbox in a wind").
     """
-    return float(f"{rotor_hz:.{SPEED_DIGITS}g}")
+    return float(f"{rotor_hz:.{VARYING_SPEED_DIGITS if varying else STEADY_SPEED_DIGITS}g}")
 
 
 def steady_record(combs: Sequence[GearComb], rotor_hz: float) -> float:
@@ -87,7 +96,8 @@ def grid_cases(case: Case, rotor_hz: float, levels: Sequence[float] = DEFAULT_LE
                tacho: str | None = None) -> list[Case]:
     """The cases of the model reference grid for ``case`` at ``rotor_hz``: the healthy one, then each gear's.
 
-    Each is ``case`` at the rotor speed rounded by :func:`grid_speed`, without its faults
+    Each is ``case`` at the rotor speed rounded by :func:`grid_speed` (a steady record's; round
+    a varying one's mean speed first, ``grid_speed(rotor_hz, varying=True)``), without its faults
     but for one fault of ``kind`` on the comb's gear at each nonzero level (tooth 0; a crack's
     angle from the case's own crack on that gear, if it has one), keeping velocity and contact
     force (and, with ``sensors``, the case's accelerometers); integration method, step, output
@@ -250,7 +260,7 @@ def record_operation(case: Case, history: tuple[np.ndarray, np.ndarray], rotor_h
     write_profile(record_profile(case, history, rotor_hz, discard), draft)
     path = folder / f"{hashlib.sha256(draft.read_bytes()).hexdigest()[:20]}.csv"
     draft.replace(path)
-    return replace(op, rotor_speed=grid_speed(rotor_hz), speed_profile=str(path), wind=None), record
+    return replace(op, rotor_speed=grid_speed(rotor_hz, varying=True), speed_profile=str(path), wind=None), record
 
 
 def default_cache() -> Path:

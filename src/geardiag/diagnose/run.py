@@ -484,8 +484,8 @@ def diagnose(
         gear, why = unchecked[0]
         raise SignalError("record", f"{signal.duration:.3g} s", f"reads no comb of {quantity.name}; the {gear} "
                           f"comb: {why}")
-    varying, operating, read_with = conditioned.domain == "order", None, None
-    grid_hz = grid_speed(speed.rotor_hz)
+    varying, operating, read_with = conditioned.domain == "order", None, None  # a varying record's mean speed:
+    grid_hz = grid_speed(speed.rotor_hz, varying)  # to fewer digits (grid_speed)
     if record_s is None and (any(ring_sensor(case, quantity, c) is not None for c in readable_combs)
                              or signal.duration > steady_record(readable_combs, grid_hz)):
         # A windowed average keeps what does not repeat with the gear as 1 / its revolutions. And a comb line is
