@@ -38,7 +38,7 @@ from geardiag.analysis.order import angular_resample, demodulated_angle, pulse_t
 from geardiag.analysis.speed import estimate_rotor_speed
 from geardiag.errors import SignalError
 from geardiag.frequencies import characteristic_frequencies
-from geardiag.io.signals import FORMATS, Signal, dataset_channel, read_signal
+from geardiag.io.signals import FORMATS, Signal, dataset_channel, netcdf_channels, read_signal
 from geardiag.params import Drivetrain
 
 __all__ = ["TRACKING_BAND", "MAX_TRACKING_BAND", "TRACKING_ORDERS", "Tacho", "parse_tacho_spec", "read_tacho",
@@ -112,7 +112,16 @@ def read_tacho(path, channel: str, *, shaft: str | None = None, pulses_per_rev: 
     (the ``pulses_per_rev`` coordinate); any other channel (a CSV or TDMS column) needs both
     ``shaft`` and ``pulses_per_rev``. A value given that contradicts the file raises.
     """
-    signal = read_signal(path, channel, sample_rate=sample_rate)
+    try:
+        signal = read_signal(path, channel, sample_rate=sample_rate)
+    except SignalError as exc:  # the tachometer's channel, named as such: a NetCDF's tachometers listed
+        if exc.field != "channel":
+            raise
+        if FORMATS.get(Path(str(path)).suffix.lower()) == "netcdf":
+            tachos = [c for c in netcdf_channels(path) if c.startswith("tacho:")]
+            raise SignalError("tacho", channel, f"is not in {Path(str(path)).name}; its tachometers: "
+                              f"{', '.join(tachos) or 'none'}") from None
+        raise SignalError("tacho", channel, exc.expected) from None
     stored_shaft, stored_ppr = None, None
     parts = str(channel).split(":")
     if len(parts) == 2 and parts[0] == "tacho" and FORMATS.get(Path(str(path)).suffix.lower()) == "netcdf":

@@ -95,6 +95,27 @@ def test_a_wind_on_a_gearbox_without_a_rotor_table_turns_a_rotor_of_its_own_size
     assert rpm == pytest.approx(tsr * 8.0 / wind.rotor_radius * 30 / np.pi, rel=1e-3)  # region 2: 9.15 rpm
 
 
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    """0.05 s of the reference from the CLI: a NetCDF with its tachometers (tacho:rotor, tacho:generator)."""
+    out = tmp_path_factory.mktemp("sim") / "tiny.nc"
+    assert cli("simulate", "-o", out, "--duration", "0.05").exit_code == 0
+    return out
+
+
+@pytest.mark.parametrize("command", [("diagnose", "--channel"), ("spectrum", "--orders", "--channel")],
+                         ids=["diagnose", "spectrum"])
+def test_a_tachometer_not_in_the_file_is_named_as_the_tacho_option(simulated, command):
+    """It used to read "channel = 'bogus': is not in ...", listing 40 of the file's 44 channels, none a tachometer."""
+    run = cli(*command[:-1], simulated, command[-1], "contact_force:sun-planet_1", "--tacho", "bogus")
+    assert_refused(run, "--tacho = 'bogus'", "its tachometers: tacho:rotor, tacho:generator")
+
+
+def test_the_spectrum_takes_its_channel_as_diagnose_names_it(simulated):
+    run = cli("spectrum", simulated, "--channel", "contact_force:sun-planet_1", "--json")
+    assert run.exit_code == 0 and '"channel": "contact_force:sun-planet_1"' in run.stdout
+
+
 def test_a_gear_named_twice_is_refused_by_name(tmp_path):
     assert_refused(cli("diagnose", tmp_path / "missing.nc", "--gears", "sun,sun"), "--gears", "sun more than once")
 

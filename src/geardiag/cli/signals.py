@@ -223,8 +223,9 @@ def diagnose(
 @app.command()
 def spectrum(
     file: Annotated[Path, typer.Argument(help="Signal file: geardiag NetCDF (.nc), CSV, WAV or TDMS.")],
-    variable: Annotated[str, typer.Option("--variable", help="Channel, e.g. contact_force:sun-planet_1 or "
-                                                             "velocity:sun.")],
+    variable: Annotated[str, typer.Option("--variable", "--channel", help="Channel, e.g. contact_force:sun-planet_1 "
+                                                                          "or velocity:sun (--channel as diagnose "
+                                                                          "names it).")],
     band: Annotated[Optional[tuple[float, float]], typer.Option(
         "--band", help="Band LO HI [Hz]; default 0-350 Hz (or up to fs/2).")] = None,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Write the spectrum (log amplitude, labelled "
