@@ -76,7 +76,7 @@ TEST_SPEEDS = 1 + 0.03 * np.sin(2 * np.pi * (np.arange(8) + 0.5) / 5.3 + 1.9)  #
 
 def test_a_speed_matched_comparison_keeps_its_false_alarm_rate_where_the_feature_follows_the_speed():
     """10,000 comparisons at alpha = 5 % of a feature 3 + 20 (v - 1) + N(0, 0.4^2): the matched one within 4.5
-    binomial sigmas of 5 %; the plain one, which takes the speed's course for noise, is off (measured 1.4 %: the
+    binomial sigmas of 5 %; the plain one, which takes the speed's course for noise, is off (measured 2.6 %: the
     spread is inflated, and a test at other speeds then also moves its mean)."""
     rng = np.random.default_rng(11)
     trials, alpha = 10_000, 0.05
