@@ -112,19 +112,20 @@ def read_tacho(path, channel: str, *, shaft: str | None = None, pulses_per_rev: 
     (the ``pulses_per_rev`` coordinate); any other channel (a CSV or TDMS column) needs both
     ``shaft`` and ``pulses_per_rev``. A value given that contradicts the file raises.
     """
+    netcdf = FORMATS.get(Path(str(path)).suffix.lower()) == "netcdf"
     try:
         signal = read_signal(path, channel, sample_rate=sample_rate)
     except SignalError as exc:  # the tachometer's channel, named as such: a NetCDF's tachometers listed
         if exc.field != "channel":
             raise
-        if FORMATS.get(Path(str(path)).suffix.lower()) == "netcdf":
+        if netcdf:
             tachos = [c for c in netcdf_channels(path) if c.startswith("tacho:")]
             raise SignalError("tacho", channel, f"is not in {Path(str(path)).name}; its tachometers: "
                               f"{', '.join(tachos) or 'none'}") from None
         raise SignalError("tacho", channel, exc.expected) from None
     stored_shaft, stored_ppr = None, None
     parts = str(channel).split(":")
-    if len(parts) == 2 and parts[0] == "tacho" and FORMATS.get(Path(str(path)).suffix.lower()) == "netcdf":
+    if len(parts) == 2 and parts[0] == "tacho" and netcdf:
         import xarray as xr
 
         with xr.open_dataset(path) as ds:

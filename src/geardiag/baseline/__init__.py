@@ -58,7 +58,6 @@ summed combs n f_sc and n f_c; any other (one planet's force, an accelerometer, 
 given) reads every planet's comb, f_sc and f_c, which holds the summed comb as a subset.
 """
 
-
 from geardiag import callable_module
 from geardiag.baseline.angle import rotor_angle
 from geardiag.baseline.comparison import MATCH_SPAN, Comparison, compare, compare_files

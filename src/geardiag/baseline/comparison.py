@@ -299,7 +299,8 @@ def compare(test: Signal, reference: Signal, case: Case, quantity: Quantity | st
     spec = amplitude_spectrum(ref_y[: segment_revs * per_rev], per_rev)
     mesh_order = max(inside.values(), key=lambda m: indicators.line_amplitude(spec, m)[1])
     ref_values, ref_lines, ref_res = _features(ref_y, per_rev, segment_revs, segments, gears, combs, mesh_order, skip)
-    test_values, test_lines, test_res = _features(test_y, per_rev, segment_revs, None, gears, combs, mesh_order, skip)
+    test_values, test_lines, test_res = _features(test_y, per_rev, segment_revs, counts[1], gears, combs, mesh_order,
+                                                  skip)  # the segments whose speeds were read
     for gear in ref_res:
         if gear in test_res:
             variance = float(np.mean([np.var(r) for r in ref_res[gear]]))

@@ -48,6 +48,7 @@ import tomli_w
 
 from geardiag.errors import ParameterError
 from geardiag.params import Accelerometer, Case, Fault, Gear, Material, Wind
+from geardiag.params.operating import SCALED_FIELDS
 
 __all__ = ["BUILTIN", "builtin_names", "builtin_text", "load_case", "read_case", "read_toml", "resolve_frf_paths",
            "case_from_dict", "case_to_dict", "dumps_case", "write_case", "MAX_CONFIG_BYTES"]
@@ -189,10 +190,6 @@ def case_from_dict(data: dict[str, Any]) -> Case:
     return case if crack is None else _with_legacy_crack(case, crack)
 
 
-_ROTOR_SIZE = ("mean_speed", "hub_height", "rotor_radius", "rated_power")
-"""The :class:`Wind` fields :meth:`Wind.scaled_to` sizes to the drivetrain's nominal point."""
-
-
 def _with_rotor_scaled(case: Case, operating: Any) -> Case:
     """``case`` whose ``[operating.wind]`` table's missing rotor sizes are scaled to its nominal point.
 
@@ -205,7 +202,7 @@ def _with_rotor_scaled(case: Case, operating: Any) -> Case:
         return case
     keys = {f.name: f.metadata.get("toml", f.name) for f in dataclasses.fields(Wind)}
     given = {f.name: getattr(op.wind, f.name) for f in dataclasses.fields(Wind)
-             if f.name not in _ROTOR_SIZE or keys[f.name] in table}
+             if f.name not in SCALED_FIELDS or keys[f.name] in table}
     try:
         wind = Wind.scaled_to(op.rotor_speed, op.input_torque, **given)
         return dataclasses.replace(case, operating=dataclasses.replace(op, wind=wind))

@@ -10,12 +10,15 @@ from dataclasses import dataclass, field
 
 from geardiag.params.fields import DEG, _check, _finite, _key, _non_negative, _positive
 
-__all__ = ["PowerCoefficient", "Wind", "OperatingPoint", "TORQUE_LAWS", "REFERENCE_ROTOR_HZ", "REFERENCE_TORQUE_NM"]
+__all__ = ["PowerCoefficient", "Wind", "OperatingPoint", "TORQUE_LAWS", "REFERENCE_ROTOR_HZ", "REFERENCE_TORQUE_NM",
+           "SCALED_FIELDS"]
 
 REFERENCE_ROTOR_HZ = 0.3
 """Rotor speed [Hz] of the nominal point the :class:`Wind` defaults are scaled to (kumar-roy-2022)."""
 REFERENCE_TORQUE_NM = 250e3
 """Input torque [N m] of that nominal point."""
+SCALED_FIELDS = ("mean_speed", "hub_height", "rotor_radius", "rated_power")
+"""The :class:`Wind` fields :meth:`Wind.scaled_to` sizes to a drivetrain's nominal point."""
 
 TORQUE_LAWS = ("speed-squared", "constant")
 """How the input torque follows the speed where a record's speed varies and its torque is not
@@ -118,15 +121,14 @@ class Wind:
         stored case reads back the same). The reference's own point gives the defaults.
         ``fields`` override any of them; an unknown torque (None) leaves the defaults.
         """
-        base = cls()
         if input_torque is None:
             return cls(**fields)
+        base = cls()
         speed = rotor_speed / REFERENCE_ROTOR_HZ
         size = (input_torque / REFERENCE_TORQUE_NM / speed**2) ** 0.2  # R / R_ref from k ~ R^5
-        scaled = {"rotor_radius": base.rotor_radius * size, "hub_height": base.hub_height * size,
-                  "rated_power": base.rated_power * input_torque * speed / REFERENCE_TORQUE_NM,
-                  "mean_speed": base.mean_speed * speed * size}
-        return cls(**{**{k: float(f"{v:.6g}") for k, v in scaled.items()}, **fields})
+        sizes = (base.mean_speed * speed * size, base.hub_height * size, base.rotor_radius * size,
+                 base.rated_power * input_torque * speed / REFERENCE_TORQUE_NM)  # in SCALED_FIELDS' order
+        return cls(**{**{k: float(f"{v:.6g}") for k, v in zip(SCALED_FIELDS, sizes)}, **fields})
 
     def __post_init__(self):
         _positive(self, "mean_speed", unit=" m/s")
