@@ -583,6 +583,50 @@ def test_evaluate_recovers_an_off_grid_level(case, synthetic_grid, level, quanti
     assert out["verdict"] == result.verdict and len(out["severity_interval"]) == 2
 
 
+def test_a_line_near_a_natural_frequency_comes_within_its_margin_over_the_speeds():
+    natural = [2.03, 58.89]
+    assert feature.near_resonance(58.15, natural)  # two-stage-planetary's f2m in an 8 m/s wind: 1.3 % below
+    assert not feature.near_resonance(88.0, natural)  # its f2m at 0.202 Hz
+    assert not feature.near_resonance(50.0, natural)  # 53.5 .. 55 within the margin of 10 %: clear
+    assert feature.near_resonance(50.0, natural, (1.0, 1.1))  # swept to 55 Hz, 60.5 with the margin
+    assert not feature.near_resonance(50.0, natural, (1.0, 1.1), margin=0.05)
+    assert feature.near_resonance(65.0, natural)  # from above: 58.5 Hz is within 10 %
+
+
+def test_the_reference_line_passes_over_a_stage_near_a_natural_frequency(case, synthetic_grid):
+    q = channels.parse_quantity("contact_force:sun-planet_1", case.drivetrain)
+    comb_ = features.gear_combs(case.drivetrain)[0]
+    stages = ("stage1", "stage2", "stage3")
+    plain = D.model_reference(synthetic_grid, q, comb_, stages)
+    assert plain.stage == "stage1" and plain.passed_over == ()  # 1000 against 200 and 100
+    assert plain.mesh[0] == pytest.approx(1e3, rel=0.01)
+    moved = D.model_reference(synthetic_grid, q, comb_, stages, avoid=("stage1",))
+    assert moved.stage == "stage2" and moved.passed_over == ("stage1",)
+    assert moved.mesh[0] == pytest.approx(200, rel=0.01)
+    every = D.model_reference(synthetic_grid, q, comb_, stages, avoid=stages)  # none clear: the strongest
+    assert every.stage == "stage1" and every.passed_over == ()
+
+
+def test_a_spectrum_feature_is_read_against_a_mesh_line_off_resonance(case, synthetic_grid, monkeypatch):
+    """A varying record with a mode put next to f1m (25.2 Hz at 0.3 Hz): the feature refers to f2m, says so, and still
+    reads the level. At a constant speed the strongest line stays the reference."""
+    quantity = "contact_force:sun-planet_1"
+    ds = synthetic_response(case, 0.3, np.random.default_rng(5), seconds=10.0, noise=3.0)
+    signal = Signal(ds.contact_force.sel(mesh="sun-planet_1").values, FS, quantity, "N")
+    speed = estimate_rotor_speed(signal.samples, FS, characteristic_frequencies(case.drivetrain, 1.0).mesh_hz, 0.3)
+    q = channels.parse_quantity(quantity, case.drivetrain)
+    swing = (0.99, 1.01)
+    assert gear_module.resonant_stages(case, 0.3, swing) == ()
+    monkeypatch.setattr(gear_module, "natural_frequencies", lambda _case: np.array([0.6, 26.0, 201.1]))
+    assert gear_module.resonant_stages(case, 0.3, swing) == ("stage1",)
+    assert gear_module.resonant_stages(case, 0.3) == ()  # constant speed
+    result = D.evaluate(signal, case, q, speed, synthetic_grid, speed_range=swing)
+    assert result.gear.reference_line == "f2m", result.reasons
+    assert "(not f1m: near a natural frequency)" in result.gear.reason
+    assert result.verdict == "cracked sun tooth" and result.severity_estimate == pytest.approx(0.3, abs=0.02)
+    assert D.evaluate(signal, case, q, speed, synthetic_grid).gear.reference_line == "f1m"
+
+
 def test_a_diagnosis_as_a_dataset(case, synthetic_grid, tmp_path):
     quantity = "contact_force:sun-planet_1"
     ds = synthetic_response(case, 0.3, np.random.default_rng(5), seconds=10.0, noise=3.0)

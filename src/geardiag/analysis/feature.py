@@ -72,8 +72,14 @@ class CombLine(Protocol):
     frequency_hz: float
 
 __all__ = ["FeatureValue", "position_tolerance", "line_noise", "fault_power", "floor_spread", "fault_ratio",
-           "LineSelection", "select_lines", "ReferenceCurve", "reference_curve", "Z95"]
+           "LineSelection", "select_lines", "ReferenceCurve", "reference_curve", "Z95", "near_resonance",
+           "RESONANCE_MARGIN"]
 
+RESONANCE_MARGIN = 0.1
+"""A reference line whose frequency comes within this fraction of a natural frequency is passed over
+(:func:`near_resonance`). A choice: for one mode of damping ratio zeta the response's logarithmic slope
+d ln|H| / d ln f is about 1 / delta at a detuning delta >> zeta, so a line 10 % from its mode moves by about
+10 % per 1 % of speed, and within zeta of it by up to 1 / (2 zeta) (25 at the 2 % mesh damping)."""
 REFERENCE_LEVEL = 0.25
 """Severity at which the model's contrast of each line is judged (:func:`select_lines`)."""
 CONTRAST = 2.0
@@ -115,6 +121,22 @@ def position_tolerance(snr_db: float) -> float:
     """
     ratio = 10 ** (snr_db / 20) * math.sqrt(math.log(2))
     return max(POSITION_FLOOR, POSITION_SPREAD / (math.pi * ratio)) if ratio > 0 else math.inf
+
+
+def near_resonance(line_hz: float, natural_hz, speed_range: tuple[float, float] = (1.0, 1.0),
+                   margin: float = RESONANCE_MARGIN) -> bool:
+    """Whether a line locked to the rotation comes within ``margin`` of a natural frequency over a record's speeds.
+
+    ``line_hz`` [Hz] at the mean speed; over ``speed_range`` (lowest and highest speed over the
+    mean) it covers line_hz * lowest .. line_hz * highest in time, where the natural frequencies
+    ``natural_hz`` [Hz] stay. A feature's reference line there is read through the resonance's
+    flank: its amplitude follows the speed steeply (:data:`RESONANCE_MARGIN`), so a model at
+    the mean speed, or at a speed a little off the record's, gives it another amplitude than the
+    record, and every fault line divided by it with it.
+    """
+    low, high = speed_range
+    f = np.asarray(natural_hz, dtype=float)
+    return bool(np.any((f >= line_hz * low * (1 - margin)) & (f <= line_hz * high * (1 + margin))))
 
 
 def line_noise(floor, power) -> tuple[np.ndarray, np.ndarray]:

@@ -22,7 +22,14 @@ import xarray as xr
 
 from geardiag.analysis import indicators, peaks
 from geardiag.analysis.comb import CombReading
-from geardiag.analysis.feature import LineSelection, fault_ratio, position_tolerance, reference_curve, select_lines
+from geardiag.analysis.feature import (
+    LineSelection,
+    fault_ratio,
+    near_resonance,
+    position_tolerance,
+    reference_curve,
+    select_lines,
+)
 from geardiag.analysis.spectra import window_properties
 from geardiag.analysis.speed import SpeedEstimate
 from geardiag.analysis.verdict import (
@@ -45,10 +52,11 @@ from geardiag.features import (
     comb_reading,
     fault_lines,
     mesh_levels,
+    natural_frequencies,
     nonfault_catalogue,
     synchronous_of,
 )
-from geardiag.frequencies import Line
+from geardiag.frequencies import Line, characteristic_frequencies
 from geardiag.io.signals import Signal
 from geardiag.params import Case
 
@@ -99,12 +107,37 @@ def read_gear(signal: Signal, case: Case, quantity: Quantity, speed: SpeedEstima
                               snr_db=reading.snr_db[:available])
     measured_mesh = mesh_levels(reading, drivetrain, speed.rotor_hz)
     lines = fault_lines(drivetrain, speed.rotor_hz, quantity, comb, synchronous_of(reading))
-    model = model_reference(grid, quantity, comb, tuple(measured_mesh), reading.amplitude.size)
+    resonant = () if reading.synchronous else resonant_stages(case, speed.rotor_hz, speed_range)
+    model = model_reference(grid, quantity, comb, tuple(measured_mesh), reading.amplitude.size, avoid=resonant)
     tolerance = indicators.line_tolerance(reading.spectrum) + 1e-3 * f_rep  # 6-dB half width + speed uncertainty
     others = other_lines(case, reading, speed.rotor_hz, speed_range)
     selection = select_lines(lines, others, tolerance, model.levels, model.ratio, reading.amplitude,
                              reading.leakage(), speed_range, reading.floor, measured_mesh[model.stage].amplitude)
     return GearReading(comb, kind, reading, measured_mesh, lines, model, selection)
+
+
+def resonant_stages(case: Case, rotor_hz: float, speed_range: tuple[float, float] = (1.0, 1.0)) -> tuple[str, ...]:
+    """The stages whose mesh line f_l^m comes near a natural frequency over a varying record's speeds.
+
+    ``speed_range``: the record's lowest and highest speed over its mean; none at a constant
+    speed (1, 1). :func:`geardiag.analysis.feature.near_resonance` with the drivetrain's natural
+    frequencies at the mean mesh stiffness. A spectrum's feature is referred to such a line only
+    when no other stage's is in the band (:func:`geardiag.diagnose.grid.model_reference`).
+
+    Measured on two-stage-planetary in an 8 m/s wind, TI 0.1, speed varying 5.1 %, sun2 crack
+    0.3, noise-free (docs/operating.md, "Another gearbox in a wind"): f2m at 58.1 Hz, 1.3 %
+    below the 58.9 Hz mode, read 2594 N in the record and 3633 N in the model at the mean speed;
+    referred to it the crack read 0.197 [0.194, 0.199], and 0.218 with the grid's speed to 5
+    digits instead of 3; referred to f3m, 0.265 [0.263, 0.267] and 0.261. A constant-speed
+    record keeps its strongest line: its grid runs at its own speed (:func:`geardiag.diagnose.grid.grid_speed`), where
+    the line's response is the record's however steep (at 0.133 Hz the same crack read 0.300
+    [0.298, 0.302] against f2m, 0.306 [0.304, 0.308] against f3m).
+    """
+    if tuple(speed_range) == (1.0, 1.0):
+        return ()
+    mesh = characteristic_frequencies(case.drivetrain, rotor_hz).mesh_hz
+    natural = natural_frequencies(case)
+    return tuple(stage for stage, f in mesh.items() if near_resonance(f, natural, speed_range))
 
 
 def other_lines(case: Case, reading: CombReading, rotor_hz: float,
@@ -244,13 +277,20 @@ def judge_gear(gear: GearReading, shared: dict[int, str] | None = None, looked_a
     if verdict == "inconclusive" and evidence == 0 and interval[0] == 0 and reference.snr_db >= threshold:
         verdict = "not ruled out"  # nothing stands out, the feature is not raised: only the noise is too high
     summary = (f"{fault_phrase(comb.gear, kind)}? feature {feature.value:.4g} [{feature.low:.4g}, {feature.high:.4g}] "
-               f"over {len(used)} lines relative to {symbol}; healthy model {curve.monotone[0]:.4g}, severity "
-               f"{model.levels[-1]:g}: {curve.monotone[-1]:.4g}")
+               f"over {len(used)} lines relative to {symbol}{passed_over(model)}; healthy model "
+               f"{curve.monotone[0]:.4g}, severity {model.levels[-1]:g}: {curve.monotone[-1]:.4g}")
     strength = float(sum(f.snr_db - threshold for f in fault_findings if f.counts_as_evidence))
     return GearResult(comb.gear, kind, verdict, f"{reason} ({summary})", estimate, interval, feature, curve, findings,
                       evidence, len(used), threshold, strength, symbol, reading, observable=curve.sensitive,
                       comb=comb, comb_probability=together, used_lines=selection.used,
                       line_power=at_level(model.levels, scaled**2, estimate))
+
+
+def passed_over(model: ModelReference) -> str:
+    """The stronger mesh lines the feature's reference is not, in words ("" when none)."""
+    if not model.passed_over:
+        return ""
+    return " (not " + ", ".join(f"f{st[5:]}m" for st in model.passed_over) + ": near a natural frequency)"
 
 
 def at_level(levels: np.ndarray, values: np.ndarray, level: float) -> np.ndarray | None:

@@ -306,6 +306,7 @@ class ModelReference:
     stage: str
     healthy: xr.Dataset
     attrs: dict
+    passed_over: tuple[str, ...] = ()  # stronger stage lines not taken: near a natural frequency
 
     @property
     def ratio(self) -> np.ndarray:
@@ -326,14 +327,17 @@ def model_orders(grid: Sequence[xr.Dataset], quantity: Quantity, comb: GearComb)
 
 
 def model_reference(grid: Sequence[xr.Dataset], quantity: Quantity, comb: GearComb,
-                    stages_in_band: Sequence[str], count: int | None = None) -> ModelReference:
+                    stages_in_band: Sequence[str], count: int | None = None,
+                    avoid: Sequence[str] = ()) -> ModelReference:
     """``quantity``'s reading of ``comb`` across ``grid`` (:func:`gear_grid`), relative to its strongest mesh line.
 
     The reference line is the stage mesh line strongest in the healthy model: any steady line
     makes the feature gain-independent, and the strongest is the least disturbed by noise
     (f1m for a sun-planet force, f2m for the sun's speed and the gear1-gear2 force, f3m behind
-    the third stage). ``count``: the comb lines the record's reading has (a synchronous
-    average's orders reach as far as the sample rate allows); the model's are cut to them.
+    the third stage). The stages ``avoid`` names (their mesh lines near a natural frequency,
+    :func:`geardiag.analysis.feature.near_resonance`) are passed over while another is in the
+    band. ``count``: the comb lines the record's reading has (a synchronous average's orders
+    reach as far as the sample rate allows); the model's are cut to them.
     """
     names = [str(c) for c in grid[0].channel.values] if "channel" in grid[0] else []
     if quantity.name not in names:
@@ -355,10 +359,12 @@ def model_reference(grid: Sequence[xr.Dataset], quantity: Quantity, comb: GearCo
                     if st in stages_in_band and np.isfinite(v)}
     if not healthy_mesh:
         raise SignalError("sample_rate", "(signal)", "leaves no mesh line inside the spectrum")
-    stage = max(healthy_mesh, key=healthy_mesh.get)
+    usable = {st: v for st, v in healthy_mesh.items() if st not in avoid} or healthy_mesh
+    stage = max(usable, key=usable.get)
     return ModelReference(
         levels=np.array([float(g.attrs.get("severity", 0.0)) for g in grid]),
         amplitude=np.array([a for a, _, _ in rows]), floor=np.array([f for _, f, _ in rows]),
         floor_points=np.array([p for _, _, p in rows]),
         mesh=np.array([float(c.mesh_amplitude.sel(stage=stage).values) for c in channels]), stage=stage,
-        healthy=channels[0], attrs=dict(grid[0].attrs))
+        healthy=channels[0], attrs=dict(grid[0].attrs),
+        passed_over=tuple(st for st, v in healthy_mesh.items() if st in avoid and v > healthy_mesh[stage]))
