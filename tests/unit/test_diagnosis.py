@@ -605,6 +605,11 @@ def test_the_reference_line_passes_over_a_stage_near_a_natural_frequency(case, s
     assert moved.mesh[0] == pytest.approx(200, rel=0.01)
     every = D.model_reference(synthetic_grid, q, comb_, stages, avoid=stages)  # none clear: the strongest
     assert every.stage == "stage1" and every.passed_over == ()
+    # a line too near the record's floor is not taken instead; the strongest stays where all others are
+    assert D.model_reference(synthetic_grid, q, comb_, stages, avoid=("stage1",), weak=("stage2",)).stage == "stage3"
+    assert D.model_reference(synthetic_grid, q, comb_, stages, avoid=("stage1",), weak=("stage2", "stage3")).stage \
+        == "stage1"
+    assert D.model_reference(synthetic_grid, q, comb_, stages, avoid=("stage2",), weak=("stage1",)).stage == "stage1"
 
 
 def test_a_spectrum_feature_is_read_against_a_mesh_line_off_resonance(case, synthetic_grid, monkeypatch):

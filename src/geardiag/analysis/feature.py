@@ -73,13 +73,19 @@ class CombLine(Protocol):
 
 __all__ = ["FeatureValue", "position_tolerance", "line_noise", "fault_power", "floor_spread", "fault_ratio",
            "LineSelection", "select_lines", "ReferenceCurve", "reference_curve", "Z95", "near_resonance",
-           "RESONANCE_MARGIN"]
+           "RESONANCE_MARGIN", "REFERENCE_SNR_DB"]
 
 RESONANCE_MARGIN = 0.1
 """A reference line whose frequency comes within this fraction of a natural frequency is passed over
 (:func:`near_resonance`). A choice: for one mode of damping ratio zeta the response's logarithmic slope
 d ln|H| / d ln f is about 1 / delta at a detuning delta >> zeta, so a line 10 % from its mode moves by about
 10 % per 1 % of speed, and within zeta of it by up to 1 / (2 zeta) (25 at the 2 % mesh damping)."""
+REFERENCE_SNR_DB = 20.0
+"""A line taken as the reference instead of one near a natural frequency must stand this far over its floor [dB].
+A line s dB over its median floor m reads its amplitude A with a standard deviation sigma / sqrt(2) =
+m / sqrt(2 ln 2), a relative 0.85 * 10^(-s / 20) of it: 8.5 % at 20 dB, which the feature's interval
+(:func:`fault_ratio`, the fault lines' noise only) does not hold. A choice: below the bias a resonant
+reference put on the features measured (a third to a half of them, docs/operating.md)."""
 REFERENCE_LEVEL = 0.25
 """Severity at which the model's contrast of each line is judged (:func:`select_lines`)."""
 CONTRAST = 2.0

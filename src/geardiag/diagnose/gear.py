@@ -23,6 +23,7 @@ import xarray as xr
 from geardiag.analysis import indicators, peaks
 from geardiag.analysis.comb import CombReading
 from geardiag.analysis.feature import (
+    REFERENCE_SNR_DB,
     LineSelection,
     fault_ratio,
     near_resonance,
@@ -108,7 +109,9 @@ def read_gear(signal: Signal, case: Case, quantity: Quantity, speed: SpeedEstima
     measured_mesh = mesh_levels(reading, drivetrain, speed.rotor_hz)
     lines = fault_lines(drivetrain, speed.rotor_hz, quantity, comb, synchronous_of(reading))
     resonant = () if reading.synchronous else resonant_stages(case, speed.rotor_hz, speed_range)
-    model = model_reference(grid, quantity, comb, tuple(measured_mesh), reading.amplitude.size, avoid=resonant)
+    weak = tuple(st for st, level in measured_mesh.items() if not level.snr_db >= REFERENCE_SNR_DB)
+    model = model_reference(grid, quantity, comb, tuple(measured_mesh), reading.amplitude.size, avoid=resonant,
+                            weak=weak)
     tolerance = indicators.line_tolerance(reading.spectrum) + 1e-3 * f_rep  # 6-dB half width + speed uncertainty
     others = other_lines(case, reading, speed.rotor_hz, speed_range)
     selection = select_lines(lines, others, tolerance, model.levels, model.ratio, reading.amplitude,
@@ -122,16 +125,19 @@ def resonant_stages(case: Case, rotor_hz: float, speed_range: tuple[float, float
     ``speed_range``: the record's lowest and highest speed over its mean; none at a constant
     speed (1, 1). :func:`geardiag.analysis.feature.near_resonance` with the drivetrain's natural
     frequencies at the mean mesh stiffness. A spectrum's feature is referred to such a line only
-    when no other stage's is in the band (:func:`geardiag.diagnose.grid.model_reference`).
+    when no other stage's is in the band and stands :data:`~geardiag.analysis.feature.REFERENCE_SNR_DB`
+    over the record's floor (:func:`geardiag.diagnose.grid.model_reference`).
 
-    Measured on two-stage-planetary in an 8 m/s wind, TI 0.1, speed varying 5.1 %, sun2 crack
-    0.3, noise-free (docs/operating.md, "Another gearbox in a wind"): f2m at 58.1 Hz, 1.3 %
-    below the 58.9 Hz mode, read 2594 N in the record and 3633 N in the model at the mean speed;
-    referred to it the crack read 0.197 [0.194, 0.199], and 0.218 with the grid's speed to 5
-    digits instead of 3; referred to f3m, 0.265 [0.263, 0.267] and 0.261. A constant-speed
-    record keeps its strongest line: its grid runs at its own speed (:func:`geardiag.diagnose.grid.grid_speed`), where
-    the line's response is the record's however steep (at 0.133 Hz the same crack read 0.300
-    [0.298, 0.302] against f2m, 0.306 [0.304, 0.308] against f3m).
+    Measured (``benchmarks/bench_reference_line.py``, sun-planet force, generator tachometer,
+    the steady grid at the mean speed; docs/operating.md, "Another gearbox in a wind"):
+    nrel-grc-750kw's f2m lies 3.8 % above its 166.1 Hz mode, and on a +/- 3 % sine a sun crack
+    of 0.3 read 0.171 [0.170, 0.172] against it, 0.299 [0.297, 0.301] against f1m (60 dB).
+    two-stage-planetary's f2m lies 1.3 % below its 58.9 Hz mode in an 8 m/s wind; its sun2
+    crack of 0.3 read 0.197 against it and 0.264 against f3m (60 dB), which at 10 dB stands
+    9 dB over the floor and is too weak to take. A constant-speed record keeps its strongest
+    line: its grid runs at its own speed (:func:`geardiag.diagnose.grid.grid_speed`), where the
+    line reads as in the record however steep (two-stage at 0.133 Hz: 0.300 [0.298, 0.302]
+    against f2m, 0.306 [0.304, 0.308] against f3m).
     """
     if tuple(speed_range) == (1.0, 1.0):
         return ()

@@ -328,16 +328,18 @@ def model_orders(grid: Sequence[xr.Dataset], quantity: Quantity, comb: GearComb)
 
 def model_reference(grid: Sequence[xr.Dataset], quantity: Quantity, comb: GearComb,
                     stages_in_band: Sequence[str], count: int | None = None,
-                    avoid: Sequence[str] = ()) -> ModelReference:
+                    avoid: Sequence[str] = (), weak: Sequence[str] = ()) -> ModelReference:
     """``quantity``'s reading of ``comb`` across ``grid`` (:func:`gear_grid`), relative to its strongest mesh line.
 
     The reference line is the stage mesh line strongest in the healthy model: any steady line
     makes the feature gain-independent, and the strongest is the least disturbed by noise
     (f1m for a sun-planet force, f2m for the sun's speed and the gear1-gear2 force, f3m behind
-    the third stage). The stages ``avoid`` names (their mesh lines near a natural frequency,
-    :func:`geardiag.analysis.feature.near_resonance`) are passed over while another is in the
-    band. ``count``: the comb lines the record's reading has (a synchronous average's orders
-    reach as far as the sample rate allows); the model's are cut to them.
+    the third stage). Where that line's stage is one ``avoid`` names (its mesh line near a
+    natural frequency, :func:`geardiag.analysis.feature.near_resonance`), the strongest of the
+    other stages in the band is taken instead, unless each of them is ``weak`` (too near the
+    record's floor, :data:`geardiag.analysis.feature.REFERENCE_SNR_DB`). ``count``: the comb
+    lines the record's reading has (a synchronous average's orders reach as far as the sample
+    rate allows); the model's are cut to them.
     """
     names = [str(c) for c in grid[0].channel.values] if "channel" in grid[0] else []
     if quantity.name not in names:
@@ -359,8 +361,10 @@ def model_reference(grid: Sequence[xr.Dataset], quantity: Quantity, comb: GearCo
                     if st in stages_in_band and np.isfinite(v)}
     if not healthy_mesh:
         raise SignalError("sample_rate", "(signal)", "leaves no mesh line inside the spectrum")
-    usable = {st: v for st, v in healthy_mesh.items() if st not in avoid} or healthy_mesh
-    stage = max(usable, key=usable.get)
+    stage = max(healthy_mesh, key=healthy_mesh.get)
+    usable = {st: v for st, v in healthy_mesh.items() if st not in avoid and st not in weak}
+    if stage in avoid and usable:
+        stage = max(usable, key=usable.get)
     return ModelReference(
         levels=np.array([float(g.attrs.get("severity", 0.0)) for g in grid]),
         amplitude=np.array([a for a, _, _ in rows]), floor=np.array([f for _, f, _ in rows]),
