@@ -22,24 +22,17 @@ whether the interval holds the truth.
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
 import math
+import sys
 import tempfile
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-
-def _profile(path: Path, rotor_hz: float, torque: float, kind: str, duration: float) -> str:
-    t = np.arange(0.0, duration + 3.0, 0.05)
-    shape = np.sin(2 * np.pi * t / 20) if kind == "sine" else 2 * t / duration - 1
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["time_s", "rotor_speed_hz", "input_torque_nm"])
-        w.writerows((f"{a:.4f}", f"{rotor_hz * (1 + 0.03 * s):.9f}", f"{torque:.6g}") for a, s in zip(t, shape))
-    return str(path)
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_varspeed_diagnosis import _profile  # noqa: E402  (the same +/- 3 % sine and ramp CSVs)
 
 
 def records(folder: Path, only: str | None):
@@ -52,7 +45,7 @@ def records(folder: Path, only: str | None):
     sim = dataclasses.replace(nrel.simulation, duration=22.0, discard=2.0, initial="static")
     for kind, level in (("sine", 0.3), ("sine", 0.0), ("ramp", 0.2)):
         op = dataclasses.replace(nrel.operating, torque_law="constant", speed_profile=_profile(
-            folder / f"nrel_{kind}.csv", nrel.operating.rotor_speed, nrel.operating.input_torque, kind, 22.0))
+            folder / f"nrel_{kind}.csv", kind, 22.0, nrel.operating.rotor_speed, nrel.operating.input_torque, 0.03))
         faults = (Fault("sun", "crack", level),) if level else ()
         out.append((f"nrel {kind}", dataclasses.replace(nrel, operating=op, simulation=sim, faults=faults),
                     "contact_force:sun-planet_1", "sun", level))
