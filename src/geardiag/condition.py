@@ -29,13 +29,14 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from geardiag.analysis.order import angular_resample, demodulated_angle, pulse_times, shaft_angle
-from geardiag.analysis.speed import estimate_rotor_speed
+from geardiag.analysis.speed import SpeedWarning, estimate_rotor_speed
 from geardiag.errors import SignalError
 from geardiag.frequencies import characteristic_frequencies
 from geardiag.io.signals import FORMATS, Signal, dataset_channel, netcdf_channels, read_signal
@@ -43,6 +44,7 @@ from geardiag.params import Drivetrain
 
 __all__ = ["TRACKING_BAND", "MAX_TRACKING_BAND", "TRACKING_ORDERS", "Tacho", "parse_tacho_spec", "read_tacho",
            "Conditioned", "tacho_rotor_angle", "tracked_rotor_angle", "follow_mesh_line", "confirm_tracked",
+           "check_speed_reference",
            "mesh_coherence", "band_clipped", "angle_speed_range", "angle_speed", "speed_samples", "to_angle_domain",
            "channels_in_angle_domain", "RING_MAX_VARIATION", "check_ring_reading", "condition"]
 
@@ -348,6 +350,42 @@ def confirm_tracked(resampled: Signal, drivetrain: Drivetrain, rotor_hz: float, 
         raise SignalError("rotor speed", tracked, check.inconsistency())
     return f"rotor speed {tracked}: {check.inconsistency()}"
 
+
+def check_speed_reference(conditioned: Conditioned, drivetrain: Drivetrain, nominal_hz: float,
+                          tacho: Tacho | None = None) -> None:
+    """Warn (SpeedWarning) when the mesh lines put the rotor at another speed than the record's speed reference.
+
+    The reference is a tachometer ``tacho``, a given rotor angle or a given constant rotor speed
+    (``conditioned.source`` names it). A wrong pulses per revolution or shaft scales a
+    tachometer's angle, and so its speed, by a constant factor; the record resampled to that
+    angle at that mean speed still shows its mesh lines where the true mean speed puts them,
+    whatever the factor. The speed they give (:func:`geardiag.analysis.speed.estimate_rotor_speed`
+    about the reference's speed, then about the configuration's ``nominal_hz``), when the other
+    stages confirm it, is compared with the reference's: they must agree within two bins of
+    the record's spectrum at the first stage's mesh line (0.2 % for 40 s of the reference
+    drivetrain at 0.3 Hz; an off-by-one of 60 pulses is 1.7 %; a right tachometer agreed within
+    3e-6 on synthetic records of +/- 0 to 10 % speed). A warning, not a refusal: the reference
+    is usually the better one, and lines lost in noise prove nothing (then nothing is said).
+    """
+    if conditioned.rotor_hz is None:
+        return
+    ratios = characteristic_frequencies(drivetrain, 1.0).mesh_hz
+    x, fs, claimed = conditioned.signal.samples, conditioned.signal.sample_rate, conditioned.rotor_hz
+    tolerance = min(TRACKING_BAND, 2 / (conditioned.signal.duration * claimed * min(ratios.values())))
+    advice = ("the tachometer's pulses per revolution (tacho_ppr) and shaft (tacho_shaft)" if tacho is not None
+              else "the rotor speed given (rotor_hz)")
+    for about in (claimed, nominal_hz):
+        try:
+            lines = estimate_rotor_speed(x, fs, ratios, about, top_hz=0.98 * fs / 2)
+        except SignalError:
+            continue
+        if abs(lines.rotor_hz / claimed - 1) < tolerance:
+            return
+        if lines.consistent:
+            warnings.warn(f"rotor speed {claimed:.6g} Hz from the {conditioned.source}, but the mesh lines of every "
+                          f"stage put it at {lines.rotor_hz:.6g} Hz ({claimed / lines.rotor_hz:.3g} times): check "
+                          f"{advice}", SpeedWarning, stacklevel=3)
+            return
 
 def _settled(signal: Signal, drivetrain: Drivetrain, stage: str, centre: float, band: float,
              passes: int) -> tuple[np.ndarray, float]:

@@ -22,6 +22,7 @@ from geardiag.frequencies import characteristic_frequencies
 from geardiag.io.profile import read_profile
 from geardiag.model.torsional import TorsionalModel
 from geardiag.operating import equivalent_inertia, generator_ratio, region2_law
+from geardiag.operating.rigid import WIND_RECORD, wind_bytes
 from geardiag.operating.profile import OperatingProfile
 from geardiag.operating.rotor import rated_rotor_speed
 from geardiag.params import Accelerometer, Case, Tachometer
@@ -105,12 +106,13 @@ def _record(case: Case) -> _Record:
                    max((s.sample_rate for s in sensors), default=0.0))
 
 
-def _below(x: float, digits: int = 3) -> float:
-    """``x`` rounded down to ``digits`` significant digits: an allowed value that, printed with :.3g, still passes."""
+def _below(x: float, digits: int = 3, up: bool = False) -> float:
+    """``x`` rounded down (``up``: up) to ``digits`` significant digits: an allowed upper (lower) bound that,
+    printed with :.3g, still passes."""
     if not (math.isfinite(x) and x > 0):
         return 0.0
     scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
-    return math.floor(x / scale * (1 - 1e-9)) * scale
+    return math.ceil(x / scale * (1 + 1e-9)) * scale if up else math.floor(x / scale * (1 - 1e-9)) * scale
 
 
 # -- the mesh the time step must resolve --------------------------------------------------
@@ -181,7 +183,26 @@ def check_resources(case: Case) -> Estimate:
             f"{MAX_STEPS * sim.dt:.3g} s at this dt_s")
     if not est.bytes <= MAX_RESULT_BYTES:
         raise _too_large(case, est)
+    wind = case.operating.wind
+    if wind is not None and not wind_bytes(wind, sim.duration) <= MAX_RESULT_BYTES:
+        raise _wind_too_large(wind, sim.duration)
     return est
+
+
+def _wind_too_large(wind, duration: float) -> ParameterError:
+    """The error of a wind whose synthesis (:func:`geardiag.operating.rigid.wind_bytes`) exceeds MAX_RESULT_BYTES.
+
+    Its size goes as (the longer of WIND_RECORD and spin_up_s + duration_s) / step_s.
+    """
+    held, total = wind_bytes(wind, duration), wind.spin_up + duration
+    step = _below(wind.step * held / MAX_RESULT_BYTES, up=True)
+    allowed = [f"step_s >= {step:.3g} s"] if step <= 1 else []
+    if total > WIND_RECORD and total * MAX_RESULT_BYTES / held > duration:
+        allowed.append(f"spin_up_s <= {_below(total * MAX_RESULT_BYTES / held - duration):.3g} s")
+    return ParameterError(
+        "operating.wind.step_s, spin_up_s", f"{wind.step:g} s, {wind.spin_up:g} s",
+        f"synthesise a wind that needs about {held / 2**30:.3g} GiB, above the limit of {MAX_RESULT_BYTES / 2**30:g} "
+        f"GiB (geardiag.limits.MAX_RESULT_BYTES); allowed: {' or '.join(allowed) or 'a shorter duration_s'}")
 
 
 def _too_large(case: Case, est: Estimate) -> ParameterError:

@@ -160,14 +160,16 @@ def test_simulate_bad_input(tmp_path, args, message):
 
 
 def test_simulate_takes_faults_on_any_gear(tmp_path):
-    """--fault adds to the config's faults, replaces one of the same kind on the same gear, keeps --crack's."""
+    """--fault adds to the config's faults, keeps --crack's; a later one on the same gear, kind and tooth replaces
+    the earlier, on another tooth adds a second fault; the first on a gear replaces the config's of that kind."""
     from geardiag.io import store
 
     out = tmp_path / "f.nc"
     run("simulate", "-o", str(out), "--duration", "0.1", "--crack", "0.1", "--fault", "planet_2:crack:0.2",
-        "--fault", "gear4:missing:1:7", "--fault", "planet_2:crack:0.25")
+        "--fault", "gear4:missing:1:7", "--fault", "planet_2:crack:0.25", "--fault", "planet_2:crack:0.3:5")
     faults = store.case_of(store.read(out)).faults
-    assert faults == (Fault("sun", "crack", 0.1), Fault("gear4", "missing", 1.0, 7), Fault("planet_2", "crack", 0.25))
+    assert faults == (Fault("sun", "crack", 0.1), Fault("gear4", "missing", 1.0, 7), Fault("planet_2", "crack", 0.25),
+                      Fault("planet_2", "crack", 0.3, 5))
 
 
 def test_simulate_needs_a_netcdf_name(tmp_path):

@@ -130,10 +130,15 @@ def test_the_study_says_it_needs_one_planetary_stage(tmp_path, config):
     assert "faults[0]" not in line and not (tmp_path / "s" / "cases").exists()
 
 
-def test_a_simulation_refused_at_its_start_prints_nothing_but_the_line(tmp_path):
-    run = cli("simulate", "-o", tmp_path / "x.nc", "--wind-speed", "100")
-    assert_refused(run, "--wind-speed", "outside region 2")
+@pytest.mark.parametrize("speed", ["100", "1e6"])
+def test_a_simulation_refused_at_its_start_prints_nothing_but_the_line(tmp_path, speed):
+    """A mean wind above region 2's is the wind speed's fault, not the step's (1e6 m/s named step_s once)."""
+    run = cli("simulate", "-o", tmp_path / "x.nc", "--wind-speed", speed)
+    line = assert_refused(run, "--wind-speed", "mean_speed_m_per_s", "above its rated speed",
+                          "needs a mean speed below")
     assert run.stdout.strip() == ""  # no "simulating ..." banner for a run that never started
+    below = float(line.split("needs a mean speed below ")[1].split()[0])
+    assert 5 < below < 15  # the reference drivetrain's 1 MW rotor reaches rated speed at about 10 m/s
 
 
 def test_the_help_keeps_its_units():
@@ -150,3 +155,34 @@ def test_a_diagnosis_refused_before_its_grid_prints_no_blank_line_first(record):
     run = cli("diagnose", record, "--channel", "nope", "--quantity", "contact_force:sun-planet_1")
     assert_refused(run, "nope")
     assert run.stderr.startswith("error:"), repr(run.stderr[:40])
+
+
+def test_a_simulation_that_overflows_ends_as_one_error_line_not_a_traceback(tmp_path):
+    """A sun of 1e300 kg m^2 among gears of a few: the integration overflows within its first steps. It is not
+    refused before the run (no bound on an inertia is physical enough to state), but it ends as the line."""
+    from geardiag.io.config import load_case, write_case
+
+    path = tmp_path / "big.toml"
+    write_case(load_case(), path)
+    text = path.read_text()
+    sun = text.index("[drivetrain.planetary.sun]")
+    path.write_text(text[:sun] + text[sun:].replace("inertia_kg_m2 = 0.86", "inertia_kg_m2 = 1e300", 1))
+    run = cli("simulate", "-c", path, "-o", tmp_path / "r.nc", "--duration", "0.05")
+    assert run.exit_code == 2 and "Traceback" not in run.stdout + run.stderr
+    assert run.stderr.strip().splitlines()[-1].startswith("error: the contact force overflowed"), run.stderr
+    assert not (tmp_path / "r.nc").exists()
+
+
+def test_a_stiffness_out_of_scale_is_named_not_taken_for_a_free_motion(tmp_path):
+    """A rotor shaft of 1e30 N m/rad beside gears of 1e7: K_mean's diagonal spans 6.7e23, numerically singular;
+    the line said "the load has a component along a free rigid-body motion", which no shaft of it has."""
+    from geardiag.io.config import load_case, write_case
+
+    path = tmp_path / "stiff.toml"
+    write_case(load_case(), path)
+    text = path.read_text()
+    assert "stiffness_nm_per_rad = 71900000.0" in text
+    path.write_text(text.replace("stiffness_nm_per_rad = 71900000.0", "stiffness_nm_per_rad = 1e30", 1))
+    line = assert_refused(cli("simulate", "-c", path, "-o", tmp_path / "r.nc", "--duration", "0.05"),
+                          "drivetrain", "numerically singular", "out of scale")
+    assert "free rigid-body motion" not in line

@@ -75,8 +75,10 @@ def test_a_sweep_over_an_unresolved_speed_is_refused_before_it_runs(tmp_path):
     spec = tmp_path / "sweep.toml"
     spec.write_text('base = "kumar-roy-2022"\ntask = "simulate"\n[axes]\n"operating.rotor_speed_hz" = [0.3, 1000.0]\n'
                     '"simulation.duration_s" = [0.05]\n')
-    assert_refused(cli("sweep", spec, "-o", tmp_path / "out"), "case 1", "simulation.dt_s", "steps per mesh period")
+    run = cli("sweep", spec, "-o", tmp_path / "out")
+    assert_refused(run, "case 1", "simulation.dt_s", "steps per mesh period")
     assert not (tmp_path / "out" / "sweep.nc").exists()
+    assert run.stdout.strip() == ""  # no "2 cases from ... on a local cluster" banner for a sweep that never ran
 
 
 def test_the_top_of_a_profile_counts_not_its_start(tmp_path):
@@ -119,6 +121,23 @@ def test_a_wind_whose_rated_speed_the_step_cannot_resolve_is_refused():
         check_mesh_resolution(windy)
     assert info.value.field == "simulation.dt_s"
 
+
+
+@pytest.mark.parametrize("edit, named", [({"step": 1e-5}, "step_s >="), ({"spin_up": 1e12}, "spin_up_s <=")])
+def test_a_wind_too_large_to_synthesise_is_refused_with_a_value_that_fits(edit, named):
+    """A wind step of 10 us (232 GiB of synthesis) or a spin-up of 1e12 s: refused before any array is built,
+    naming the wind's fields and a value of the one that drives the size that fits the limit."""
+    from geardiag.operating.rigid import wind_bytes
+
+    case = load_case()
+    wind = Wind(mean_speed=8.0, turbulence_intensity=0.1, **edit)
+    windy = dataclasses.replace(case, operating=dataclasses.replace(case.operating, wind=wind))
+    with pytest.raises(ParameterError, match="GiB") as info:
+        check_resources(windy)
+    assert info.value.field == "operating.wind.step_s, spin_up_s"
+    allowed = number_after(info.value.expected, named)
+    fits = dataclasses.replace(wind, **{next(iter(edit)): allowed})
+    assert wind_bytes(fits, case.simulation.duration) <= MAX_RESULT_BYTES < wind_bytes(wind, case.simulation.duration)
 
 # -- 2. a profile the simulation cannot follow -----------------------------------------------
 

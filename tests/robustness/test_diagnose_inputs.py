@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from geardiag.errors import ParameterError
 from geardiag.io import store
 from geardiag.io.config import dumps_case, load_case
 from geardiag.params import Fault
@@ -90,6 +91,20 @@ def test_a_baseline_of_another_drivetrain_is_refused(rig, config):
     assert_refused(cli("diagnose", rig["faulty"], "--baseline", rig["other"], "--channel", CHANNEL, *extra),
                    "other.nc", "kumar-roy-2022", "faulty.nc", "'rig'", "same machine")
 
+
+
+@pytest.mark.parametrize("command", [("diagnose", "{r}", "--baseline", "{r}", "--channel", CHANNEL),
+                                     ("diagnose", "{r}", "--channel", CHANNEL, "--gears", "gear1"),
+                                     ("spectrum", "{r}", "--variable", CHANNEL)], ids=["baseline", "model", "spectrum"])
+def test_a_config_of_another_machine_than_the_records_is_refused(rig, command):
+    """-c spur-rig on the rig's record: other teeth, other combs (once compared without a word); the rig's own
+    config, another load or not, is the same machine."""
+    args = [a.replace("{r}", str(rig["faulty"])) for a in command]
+    assert_refused(cli(*args, "-c", "spur-rig"), "-c CONFIG = 'spur-rig'", "is not the machine of faulty.nc",
+                   "'rig'", "leave it out")
+    with pytest.raises(ParameterError, match="is not the machine of"):
+        store.case_for(rig["faulty"], load_case("spur-rig"))
+    assert store.case_for(rig["faulty"], load_case(str(rig["config"])))[1] == "given"
 
 # -- 3. a given rotor speed the record cannot hold --------------------------------------------
 

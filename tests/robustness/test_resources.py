@@ -87,14 +87,19 @@ def test_simulate_refuses_before_printing_a_progress_bar(tmp_path):
 
 # -- stiffness tables ---------------------------------------------------------------------
 
+BILLION = [("teeth = 22", "teeth = 1000000000"), ("teeth = 84", "teeth = 1000000062"),
+           ("base_radius_mm = 110.0\n", ""), ("base_radius_mm = 430.0\n", "")]
+"""A sun of a billion teeth and its ring, with the involute base radii (Table 1's fit 22 and 84 teeth)."""
+
+
 def test_a_billion_teeth_sun_is_refused_by_stiffness(tmp_path):
-    path = config(tmp_path, edit=[("teeth = 22", "teeth = 1000000000"), ("teeth = 84", "teeth = 1000000062")])
+    path = config(tmp_path, edit=BILLION)
     line = refused(cli("stiffness", "--config", path), "mesh sun-planet_1", "MAX_TABLE_POINTS", "GiB")
     assert "points_per_cycle" not in line, "no point per cycle would make this table fit"
 
 
 def test_a_billion_teeth_sun_is_refused_by_simulate(tmp_path):
-    path = config(tmp_path, edit=[("teeth = 22", "teeth = 1000000000"), ("teeth = 84", "teeth = 1000000062")])
+    path = config(tmp_path, edit=BILLION)
     refused(cli("simulate", "-o", tmp_path / "r.nc", "--config", path, "--duration", "0.1"), "MAX_TABLE_POINTS")
 
 

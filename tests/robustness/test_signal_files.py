@@ -152,3 +152,48 @@ def test_csv_without_time_column_lists_every_accepted_name(tmp_path):
     line = assert_refused(cli("spectrum", path, "--variable", "a"), "has no time column")
     for name in ("'time'", "'t'", "'time_s'"):
         assert name in line, (name, line)
+
+
+# -- 6. a CSV's size ------------------------------------------------------------------------
+
+def test_a_csv_is_read_in_about_its_table_of_floats(tmp_path):
+    """200,000 rows of time and three channels (8.5 MiB of text, 6.1 MiB of floats): the reader once held every
+    cell as a Python string (peak 114 MiB, 13 times the file); now the peak is about two tables of floats (12 MiB)."""
+    import tracemalloc
+
+    t = np.arange(200_000) / 1e4
+    x = np.column_stack([t, np.sin(t), np.cos(t), np.sin(3 * t)])
+    path = tmp_path / "big.csv"
+    np.savetxt(path, x, delimiter=",", header="time,a,b,c", comments="", fmt="%.9g")
+    tracemalloc.start()
+    try:
+        signal = read_signal(path, "b")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    np.testing.assert_allclose(signal.samples, np.cos(t), atol=1e-8)
+    assert signal.sample_rate == pytest.approx(1e4)
+    assert peak < 4 * x.nbytes, f"peak {peak / 2**20:.1f} MiB for a table of {x.nbytes / 2**20:.1f} MiB"
+
+
+@pytest.mark.parametrize("body", ["1,2\n,3\n2,4\n", '1,2\n"2",3\n3,4\n'], ids=["empty-cell", "quoted"])
+def test_a_csv_the_fast_reader_refuses_is_read_row_by_row(tmp_path, body):
+    """An empty cell is NaN (refused by name and index), a quoted number a number: as before the fast reader."""
+    path = tmp_path / "odd.csv"
+    path.write_text("# a comment\ntime,a\n" + body)
+    if body.startswith("1,2\n,"):
+        with pytest.raises(SignalError, match=r"time\[1\] = nan"):
+            read_signal(path, "a")
+    else:
+        assert read_signal(path, "a").samples.tolist() == [2.0, 3.0, 4.0]
+
+
+def test_a_csv_too_large_to_hold_is_refused_before_its_body_is_read(tmp_path, monkeypatch):
+    from geardiag.io import signals
+
+    path = _csv(tmp_path / "wide.csv", "time,a1", np.zeros(5000))
+    monkeypatch.setattr(signals, "MAX_CSV_TABLE_BYTES", 10_000)  # 80 kB of floats would be read: 8 times the limit
+    monkeypatch.setattr(signals, "_csv_body", lambda *a: pytest.fail("the body was read"))
+    with pytest.raises(SignalError, match=r"holds about 1e\+04 numbers \(7\.45e-05 GiB as floats\), "
+                                          r"above the 9\.31323e-06 GiB"):
+        read_signal(path, "a1")

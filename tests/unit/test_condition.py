@@ -6,6 +6,7 @@ angle, so every angle, speed and line is known exactly.
 """
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from typer.testing import CliRunner
 
 from geardiag.analysis.order import angle_error
 from geardiag.analysis.spectra import amplitude_spectrum
+from geardiag.analysis.speed import SpeedWarning
 from geardiag.cli import app
 from geardiag.condition import (
     Tacho,
@@ -142,6 +144,32 @@ def test_bad_tachometers_are_refused_with_the_field():
     with pytest.raises(SignalError, match="not both"):
         conditioned_record(signal, CASE, gear_combs(CASE.drivetrain)[:1], rotor_hz=0.3, tacho=tacho)
 
+
+@pytest.mark.parametrize("given", [30, 120, 61])
+def test_a_tachometer_whose_pulses_per_revolution_are_wrong_is_warned_of(given):
+    """60 pulses per revolution read as 30, 120 or 61: the tachometer's speed is 2, 1/2 or 60/61 of the true one,
+    and the mesh lines of every stage, at the true speed, say so; read right, nothing is said."""
+    signal, rev, tacho = record(duration=40.0, kind="sine", amplitude=0.05)
+    combs = gear_combs(CASE.drivetrain)[:1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SpeedWarning)
+        conditioned_record(signal, CASE, combs, tacho=tacho)
+    with pytest.warns(SpeedWarning, match=r"mesh lines of every stage put it at 0\.3\d* Hz.*tacho_ppr") as caught:
+        conditioned_record(signal, CASE, combs, tacho=Tacho(tacho.signal, "generator", given))
+    assert f"{given} pulse(s)/rev" in str(caught[0].message)
+    assert f"({60 / given:.3g} times)" in str(caught[0].message)
+
+
+def test_a_given_rotor_speed_the_mesh_lines_contradict_is_warned_of():
+    """A constant 0.3 Hz record given as 0.31 Hz (3 %): the lines say 0.3; given as 0.3, nothing is said."""
+    signal, _, _ = record(duration=40.0, kind="sine", amplitude=0.0)
+    combs = gear_combs(CASE.drivetrain)[:1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SpeedWarning)
+        conditioned_record(signal, CASE, combs, rotor_hz=0.3)
+    with pytest.warns(SpeedWarning, match=r"rotor speed 0\.31 Hz from the given constant rotor speed, but the mesh "
+                                          r"lines of every stage put it at 0\.3 Hz .*\(rotor_hz\)"):
+        conditioned_record(signal, CASE, combs, rotor_hz=0.31)
 
 def test_read_tacho_takes_shaft_and_pulses_from_a_csv_only_when_given(tmp_path):
     signal, _, tacho = record(duration=2.0)

@@ -141,7 +141,18 @@ def test_contact_ratio_below_one_is_rejected():
 def test_interference_is_rejected():
     data = reference_dict()
     data["drivetrain"]["parallel"][1]["pinion"]["teeth"] = 8  # 74/8 at 20 deg: the wheel tip cuts the pinion
+    del data["drivetrain"]["parallel"][1]["pinion"]["base_radius_mm"]  # 20 teeth's 80 mm: not an 8-tooth pinion's
     with pytest.raises(ParameterError, match="interference"):
+        case_from_dict(data)
+
+
+def test_a_base_radius_another_gear_would_have_is_rejected():
+    """The lever arm of the mesh force must be this gear's: within a factor 2 of m z cos(alpha) / 2 (1e9 mm once
+    reached the solver as a singular K_mean, "a free rigid-body motion")."""
+    data = reference_dict()
+    data["drivetrain"]["planetary"][0]["sun"]["base_radius_mm"] = 1e9
+    with pytest.raises(ParameterError,
+                       match=r"sun.base_radius_mm = 1000000000.0: must be within a factor 2 .* = 103.4 mm"):
         case_from_dict(data)
 
 

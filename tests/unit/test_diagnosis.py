@@ -583,6 +583,31 @@ def test_evaluate_recovers_an_off_grid_level(case, synthetic_grid, level, quanti
     assert out["verdict"] == result.verdict and len(out["severity_interval"]) == 2
 
 
+def test_a_fault_beyond_the_grids_deepest_level_is_named_with_that_level_as_its_lower_end(case, synthetic_grid):
+    """A crack of 0.9 against the grid's levels up to 0.5: the feature's whole interval lies beyond the grid.
+
+    The severity is at least the grid's deepest level and the fault is named; before, the
+    lower end read 0 and a deep crack was "consistent with no fault" (exit 0). Against levels
+    up to 0.1 the feature is 15 times the deepest's, more than BEYOND_GRID: inconclusive.
+    """
+    grid = synthetic_grid[:7]  # levels 0 ... 0.5
+    assert grid[-1].attrs["crack_level"] == 0.5
+    ds = synthetic_response(case, 0.9, np.random.default_rng(90), seconds=10.0, noise=3.0)
+    x = ds["contact_force"].sel(mesh="sun-planet_1").values
+    speed = estimate_rotor_speed(x, FS, characteristic_frequencies(case.drivetrain, 1.0).mesh_hz, 0.3)
+    result = D.evaluate(Signal(x, FS, "contact_force:sun-planet_1"), case,
+                        channels.parse_quantity("contact_force:sun-planet_1", case.drivetrain), speed, grid)
+    low, high = result.severity_interval
+    assert math.isnan(result.severity_estimate) and math.isnan(high)
+    assert low == pytest.approx(0.5, abs=0.02)
+    assert result.verdict == "cracked sun tooth", result.reasons
+    sun = next(g for g in result.gears if g.gear == "sun")
+    assert sun.feature.low / sun.curve.monotone[-1] == pytest.approx(1.9 * 0.9 / (1.5 * 0.5), rel=0.05)
+    shallow = D.evaluate(Signal(x, FS, "contact_force:sun-planet_1"), case,  # levels 0 ... 0.1: 15.5 times its deepest
+                         channels.parse_quantity("contact_force:sun-planet_1", case.drivetrain), speed, grid[:3])
+    assert shallow.verdict == "inconclusive" and "give deeper levels" in shallow.reasons[0], shallow.reasons
+
+
 def test_a_line_near_a_natural_frequency_comes_within_its_margin_over_the_speeds():
     natural = [2.03, 58.89]
     assert feature.near_resonance(58.15, natural)  # two-stage-planetary's f2m in an 8 m/s wind: 1.3 % below

@@ -118,11 +118,23 @@ def test_csv_round_trip_and_extra_columns(tmp_path):
      r"p.csv row 3, input_torque_nm = '\(empty\)': must be a finite number"),
     ("time_s,rotor_speed_hz,input_torque_nm\n0,0.3,1\n# one row only\n",
      r"speed_profile = '.*p.csv': has 1 row\(s\) of values; a profile needs at least 2"),
-], ids=["missing-column", "time-not-increasing", "negative-speed", "nan", "empty-cell", "one-row"])
+    ("time_s,rotor_speed_hz,input_torque_nm,Rotor_Speed_Hz\n0,0.3,1,0.2\n1,0.3,1,0.2\n",
+     r"p.csv row 1 = .*: names the column 'rotor_speed_hz' 2 times; name it once"),
+], ids=["missing-column", "time-not-increasing", "negative-speed", "nan", "empty-cell", "one-row", "column-twice"])
 def test_csv_errors_are_one_line_and_name_row_and_column(tmp_path, text, match):
     with pytest.raises(ParameterError, match=match) as info:
         read_profile(_csv(tmp_path, text))
     assert "\n" not in str(info.value)
+
+
+def test_a_spreadsheets_byte_order_mark_and_header_case_are_read(tmp_path):
+    """Excel's "CSV UTF-8" starts with a byte-order mark; SCADA exports spell headers in their own case."""
+    path = tmp_path / "bom.csv"
+    path.write_bytes("\ufeffTime_s,ROTOR_SPEED_HZ, Input_Torque_Nm\n0,0.3,2.5e5\n1,0.31,2.4e5\n".encode("utf-8"))
+    q = read_profile(path)
+    np.testing.assert_array_equal(q.time, [0, 1])
+    np.testing.assert_array_equal(q.rotor_speed, [0.3, 0.31])
+    np.testing.assert_array_equal(q.input_torque, [2.5e5, 2.4e5])
 
 
 def test_csv_too_large_is_refused_before_reading(tmp_path):

@@ -108,9 +108,16 @@ def test_wind_profile_is_seeded_and_discards_the_spin_up():
 
 
 def test_region_two_is_refused_beyond_rated_speed():
-    with pytest.raises(ParameterError, match=r"operating.wind.mean_speed_m_per_s = 11.0: drives the rotor to .* "
-                                             r"outside region 2 \(0 to the rated rotor speed 0.386 Hz of 1000 kW\)"):
+    """A mean wind whose equilibrium lies above rated is refused before anything is integrated, with the mean
+    speed that stays below it; one below it whose gusts reach rated speed, where they do."""
+    with pytest.raises(ParameterError, match=r"operating.wind.mean_speed_m_per_s = 11.0: puts the rotor's region-2 "
+                                             r"equilibrium above its rated speed 0.386 Hz \(1000 kW\).* "
+                                             r"below 9.94 m/s"):
         rigid.wind_profile(Wind(mean_speed=11.0, turbulence_intensity=0.0), J, 5.0, np.random.default_rng(0))
+    rigid.wind_profile(Wind(mean_speed=9.9, turbulence_intensity=0.0), J, 5.0, np.random.default_rng(0))
+    with pytest.raises(ParameterError, match=r"operating.wind.mean_speed_m_per_s = 9.5: drives the rotor to .* "
+                                             r"outside region 2 \(0 to the rated rotor speed 0.386 Hz of 1000 kW\)"):
+        rigid.wind_profile(Wind(mean_speed=9.5, turbulence_intensity=0.1), J, 60.0, np.random.default_rng(0))
 
 
 def test_a_step_the_rotor_settles_within_is_refused_before_integrating():

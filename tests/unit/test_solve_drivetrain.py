@@ -34,8 +34,8 @@ def constant(case, n_planets=None):
         stage = case.drivetrain.planetary[0]
         if n_planets > 4:  # 22/31/84 has room for 4 planets (2 a sin(pi/n) > tip diameter); 60/20/100 for 7
             teeth = {"sun": 60, "planet": 20, "ring": 100}
-            stage = dataclasses.replace(stage, **{k: dataclasses.replace(getattr(stage, k), teeth=z)
-                                                  for k, z in teeth.items()})
+            stage = dataclasses.replace(stage, **{k: dataclasses.replace(getattr(stage, k), teeth=z, base_radius=None)
+                                                  for k, z in teeth.items()})  # the involute base radii
         planetary = dataclasses.replace(stage, n_planets=n_planets)
         case = dataclasses.replace(case, drivetrain=dataclasses.replace(case.drivetrain, planetary=(planetary,)))
     model = torsional_model(case.drivetrain, case.operating)

@@ -162,6 +162,8 @@ def test_bad_signals_and_settings_are_refused():
         S.amplitude_spectrum(x, 100.0)
     with pytest.raises(SignalError, match="segment = 500"):
         S.amplitude_spectrum(np.ones(100), 100.0, segment=500)
+    with pytest.raises(SignalError, match="samples = 3: is too short for a hann spectrum: it needs at least 5"):
+        S.amplitude_spectrum(np.ones(3), 100.0)  # said of the record, not of a segment the caller never gave
     with pytest.raises(SignalError, match="fs = -1"):
         S.amplitude_spectrum(np.ones(100), -1)
     with pytest.raises(SignalError, match="one-dimensional"):

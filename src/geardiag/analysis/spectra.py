@@ -339,6 +339,9 @@ def amplitude_spectrum(
     coefficients = _coefficients(window)
     n = x.size
     seg = n if segment is None else segment
+    if segment is None and n <= 2 * len(coefficients):
+        raise SignalError("samples", n, f"is too short for a {window} spectrum: it needs at least "
+                          f"{2 * len(coefficients) + 1} samples")
     if not (isinstance(seg, (int, np.integer)) and not isinstance(seg, bool) and 2 * len(coefficients) < seg <= n):
         raise SignalError("segment", segment, f"must be an integer number of samples from {2 * len(coefficients) + 1} "
                           f"to the record length {n}")

@@ -30,12 +30,14 @@ from geardiag.params import Case, Fault
 class _Commands(TyperGroup):
     """The commands, with one net under them: a library's input error (:class:`geardiag.errors.ParameterError`,
     :class:`~geardiag.errors.SignalError`) that a command did not turn into its own line ends as the one line
-    too, never as a traceback. (Each command still checks its input first, before anything long.)"""
+    too, never as a traceback. (Each command still checks its input first, before anything long.) So does a
+    simulation that overflowed (FloatingPointError, :func:`geardiag.solve.system.check_growth`): an unstable
+    system comes from its input (a sun of 1e300 kg m^2 among gears of a few), and the line says what to check."""
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
-        except (ParameterError, SignalError) as exc:
+        except (ParameterError, SignalError, FloatingPointError) as exc:
             fail(str(exc))
 
 
@@ -90,7 +92,8 @@ def as_options(message: str, options: dict[str, str]) -> str:
 
 FaultOption = Annotated[Optional[list[str]], typer.Option(
     "--fault", help="A tooth fault GEAR:KIND:SEVERITY[:TOOTH] (kind crack, spall or missing), e.g. planet_2:crack:0.2; "
-                    "repeatable; replaces the config's fault of that kind on that gear.")]
+                    "repeatable; the first of a kind on a gear replaces the config's fault of that kind on that "
+                    "gear, a later one on another tooth adds a second fault, on the same tooth replaces the earlier.")]
 
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
@@ -225,6 +228,7 @@ def with_crack(case: Case, level: float | None, faults: Sequence[str] = ()) -> C
             case = case.with_fault("sun", "crack", level)
     except ParameterError as exc:
         fail(f"--crack: {exc}")
+    added: list[Fault] = []
     for text in faults:
         parts = text.split(":")
         try:
@@ -235,13 +239,14 @@ def with_crack(case: Case, level: float | None, faults: Sequence[str] = ()) -> C
             fail(f"--fault = {text!r}: must be GEAR:KIND:SEVERITY or GEAR:KIND:SEVERITY:TOOTH, e.g. sun:crack:0.3, "
                  "planet_2:spall:0.5, gear4:missing:1:7")
         try:
-            old = case.fault(parts[0], parts[1])
             fault = Fault(parts[0], parts[1], severity, tooth)
+            earlier = [f for f in added if (f.gear, f.kind) == (fault.gear, fault.kind)]  # given by an earlier --fault
+            old = next((f for f in earlier if f.tooth == tooth), None) if earlier else case.fault(parts[0], parts[1])
             case = replace(case, faults=(*(f for f in case.faults if f is not old), fault))
         except ParameterError as exc:
             fail(f"--fault = {text!r}: {exc}")
+        added = [*(f for f in added if f is not old), fault]
     return case
-
 
 
 def parse_gears(text: str | None, case: Case | None) -> tuple[str, ...] | None:

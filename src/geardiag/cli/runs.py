@@ -278,9 +278,12 @@ def sweep_command(
     except ParameterError as exc:
         fail(f"{spec}: {exc}")
     where = f"scheduler {scheduler}" if scheduler else f"local cluster ({workers or 'all'} worker processes)"
+    try:
+        sweeping.expand(parsed)  # every case built and checked before anything runs, or said
+    except ParameterError as exc:
+        fail(f"{spec}: {exc}")
     console.print(f"{parsed.n_cases} cases from {plain(spec)} on {plain(where)}; results in {plain(out)}")
     try:
-        sweeping.expand(parsed)  # every case built and checked before anything runs
         with sweeping.dask_client(scheduler=scheduler, workers=workers) as client:
             with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                           TimeElapsedColumn(), TimeRemainingColumn(), console=err) as bar:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Optional
@@ -50,10 +51,8 @@ def _case_for(path: Path, config: str | None) -> tuple[Case, str]:
     else the built-in reference, saying so (:func:`geardiag.io.store.case_for`)."""
     from geardiag.io import store
 
-    if config is not None:
-        return load(config), config
     try:
-        return store.case_for(path)[:2]
+        return (store.case_for(path, load(config))[0], config) if config is not None else store.case_for(path)[:2]
     except ParameterError as exc:
         fail(as_options(str(exc), ARGUMENTS))
 
@@ -256,7 +255,7 @@ def spectrum(
     signal = _read_input(file, variable, fs)  # a bad file is refused before the analysis is imported
 
     from geardiag.analysis.spectra import amplitude_spectrum
-    from geardiag.analysis.speed import estimate_rotor_speed
+    from geardiag.analysis.speed import SpeedWarning, estimate_rotor_speed
     from geardiag.errors import SignalError
     from geardiag.features import labelled_peaks
 
@@ -269,9 +268,12 @@ def spectrum(
     if rotor_hz is None:
         try:
             ratios = characteristic_frequencies(case.drivetrain, 1.0).mesh_hz
-            rotor_hz = estimate_rotor_speed(signal.samples, signal.sample_rate, ratios,
-                                            case.operating.rotor_speed).rotor_hz
-            source = "estimated from the mesh lines"
+            estimate = estimate_rotor_speed(signal.samples, signal.sample_rate, ratios, case.operating.rotor_speed)
+            rotor_hz, source = estimate.rotor_hz, "estimated from the mesh lines"
+            if not estimate.consistent:  # as the diagnosis warns (geardiag.diagnose.run.speed_of)
+                warnings.warn(f"rotor speed {rotor_hz:.6g} Hz (estimated): "
+                              f"{as_options(estimate.inconsistency(), {'rotor_hz': '--rotor-hz'})}", SpeedWarning)
+                source += ", not confirmed by the other stages' lines"
         except SignalError:
             rotor_hz, source = case.operating.rotor_speed, "the configuration's (no mesh line found)"
     elif not (math.isfinite(rotor_hz) and rotor_hz > 0):

@@ -68,6 +68,12 @@ PATTERN_FALSE_SEPARATION = 0.01
 """Chance that :func:`separate_planets` rules out a planet whose model fits the lines as well as the named one's."""
 SHARED_TOLERANCE_BINS = 0.15
 """Two combs' lines closer than this many bins are one line: read by both models, it tells neither gear apart."""
+BEYOND_GRID = 10.0
+"""Largest ratio of a feature's lower end to the model's at the grid's most severe fault that is read as a fault
+at least that severe (20 dB). Above it the gear's model does not explain the lines (planet_2's model on a
+planet_1 force that does not hear it reaches 2e-8 at 0.8 while planet_1's fault raises the comb to 0.04):
+inconclusive, naming the ratio. A crack of 0.9 against a grid up to 0.5 (a pulse growing as level (1 + level))
+is 2.3 times the grid's deepest."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -264,6 +270,10 @@ def judge_gear(gear: GearReading, shared: dict[int, str] | None = None, looked_a
     feature = fault_ratio(reading.amplitude[used], reading.floor[used], reference.amplitude, reading.floor_points)
     estimate = curve.level(feature.value)
     low, high = curve.level(feature.low), curve.level(feature.high)
+    beyond = feature.low / curve.monotone[-1] if curve.monotone[-1] > 0 else math.inf
+    unexplained = math.isnan(low) and not beyond <= BEYOND_GRID
+    if math.isnan(low) and not unexplained:  # even the feature's lower end lies beyond the grid: at least its deepest
+        low = float(model.levels[-1])
     interval = (max(0.0, low - curve.interpolation_error(feature.low)) if low > 0 else 0.0,
                 high + curve.interpolation_error(feature.high))
 
@@ -282,6 +292,11 @@ def judge_gear(gear: GearReading, shared: dict[int, str] | None = None, looked_a
                                  comb_margin_probability=margin)
     if verdict == "inconclusive" and evidence == 0 and interval[0] == 0 and reference.snr_db >= threshold:
         verdict = "not ruled out"  # nothing stands out, the feature is not raised: only the noise is too high
+    if unexplained and reference.snr_db >= threshold and curve.sensitive:
+        verdict, reason = "inconclusive", (
+            f"the feature's lower end is {beyond:.3g} times the model's at the grid's most severe fault "
+            f"({model.levels[-1]:g}): more than this gear's fault explains (another gear's lines on its comb?), or a "
+            "fault beyond the grid (give deeper levels)")
     summary = (f"{fault_phrase(comb.gear, kind)}? feature {feature.value:.4g} [{feature.low:.4g}, {feature.high:.4g}] "
                f"over {len(used)} lines relative to {symbol}{passed_over(model)}; healthy model "
                f"{curve.monotone[0]:.4g}, severity {model.levels[-1]:g}: {curve.monotone[-1]:.4g}")

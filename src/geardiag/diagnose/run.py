@@ -31,8 +31,8 @@ from geardiag.analysis import indicators
 from geardiag.analysis.spectra import Spectrum, amplitude_spectrum, record_length
 from geardiag.analysis.speed import SpeedEstimate, SpeedWarning, estimate_rotor_speed, estimate_rotor_speed_in_parts
 from geardiag.channels import Quantity, parse_quantity, quantity_choices, quantity_of_channel, standard_channels
-from geardiag.condition import (Conditioned, Tacho, check_ring_reading, condition, confirm_tracked,
-                                follow_mesh_line, read_tacho)
+from geardiag.condition import (Conditioned, Tacho, check_ring_reading, check_speed_reference, condition,
+                                confirm_tracked, follow_mesh_line, read_tacho)
 from geardiag.diagnose.gear import judge_gear, lines_looked_at, read_gear, same_comb, separate_planets, shared_lines
 from geardiag.diagnose.grid import (
     DEFAULT_LEVELS,
@@ -209,10 +209,9 @@ def conditioned_record(signal: Signal, case: Case, combs: Sequence[GearComb], *,
     if given:
         conditioned = condition(signal, case.drivetrain, resolution_hz=resolution, top_hz=top, tacho=tacho,
                                 rotor_hz=rotor_hz, rotor_angle=rotor_angle)
+        check_speed_reference(conditioned, case.drivetrain, case.operating.rotor_speed, tacho)
         speed = speed_of(conditioned.signal, case, conditioned.rotor_hz, combs)
-        if rotor_hz is None:
-            speed = replace(speed, source=conditioned.source)
-        return conditioned, speed
+        return conditioned, speed if rotor_hz is not None else replace(speed, source=conditioned.source)
     unconfirmed = None  # the whole record's error, when the speed is a stretch's estimate no other stage confirmed
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", SpeedWarning)

@@ -1,8 +1,9 @@
 """Read and write an operating profile as CSV (SCADA-like): time, rotor speed, input torque.
 
 The file has a header row naming at least the columns ``time_s`` [s], ``rotor_speed_hz``
-[Hz] and ``input_torque_nm`` [N m], in any order; other columns (SCADA exports carry
-many) are not read. Lines starting with ``#`` are comments. Each error is one line
+[Hz] and ``input_torque_nm`` [N m], in any order and case (a spreadsheet's byte-order mark
+is skipped); other columns (SCADA exports carry many) are not read, but a column named twice is
+refused, since which of the two is meant cannot be told. Lines starting with ``#`` are comments. Each error is one line
 naming the file, the row (as numbered in the file, the header being row 1) and column,
 the value and what would be valid: a missing column, a cell that is not a finite number,
 time that does not increase, a negative speed, fewer than two rows, or a file larger than
@@ -46,7 +47,7 @@ def read_profile(path, *, max_bytes: int = MAX_PROFILE_BYTES, field: str = "oper
         raise ParameterError(field, str(p), f"is {size} bytes, larger than the {max_bytes} bytes a profile "
                              "may have; resample it to a coarser time step")
     try:
-        with p.open(newline="", encoding="utf-8") as fh:
+        with p.open(newline="", encoding="utf-8-sig") as fh:
             rows = [(n, r) for n, r in enumerate(csv.reader(fh), start=1)
                     if r and not r[0].lstrip().startswith("#")]
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
@@ -58,11 +59,14 @@ def read_profile(path, *, max_bytes: int = MAX_PROFILE_BYTES, field: str = "oper
         return f"{field}: {p.name} row {row_number}{f', {column}' if column else ''}"
 
     header_row, header = rows[0]
-    names = [h.strip() for h in header]
+    names = [h.strip().lower() for h in header]
     for column in COLUMNS:
         if column not in names:
             raise ParameterError(at_row(header_row), ",".join(names)[:200],
                                  f"has no column {column!r}; a speed profile needs the columns {', '.join(COLUMNS)}")
+        if names.count(column) > 1:
+            raise ParameterError(at_row(header_row), ",".join(names)[:200],
+                                 f"names the column {column!r} {names.count(column)} times; name it once")
     at = [names.index(c) for c in COLUMNS]
     body = rows[1:]
     if len(body) < 2:

@@ -41,6 +41,8 @@ import csv
 import math
 import re
 import struct
+import warnings
+from array import array
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -349,6 +351,54 @@ unit in brackets (default s)."""
 
 _SNIFF_BYTES = 65536
 """Bytes of a CSV file looked at for NUL bytes (binary data) before it is parsed."""
+MAX_CSV_TABLE_BYTES = 4 * 2**30
+"""Largest table of numbers a CSV file may hold [bytes, 8 per cell]: 4 GiB, the limit a simulation's result has
+(:data:`geardiag.limits.MAX_RESULT_BYTES`); about 7 GB of text at 12 characters a number. Estimated from the
+file's size and its first rows before the body is read."""
+
+
+def _csv_header(p: Path, delimiter: str) -> tuple[list[str], int, float]:
+    """The header row's cells, the number of lines up to and including it, and the body's bytes per line (from
+    the lines after it, up to _SNIFF_BYTES)."""
+    with p.open(newline="", encoding="utf-8-sig") as fh:  # utf-8-sig: a spreadsheet's byte-order mark is not text
+        for count, line in enumerate(fh, start=1):
+            if line.strip() and not line.lstrip().startswith("#"):
+                header = next(csv.reader([line], delimiter=delimiter))
+                break
+        else:
+            raise SignalError("path", str(p), "needs a header row and at least 2 rows of samples")
+        sample = fh.read(_SNIFF_BYTES)
+    lines = max(1, sample.count("\n"))
+    return header, count, max(1, len(sample.encode("utf-8"))) / lines
+
+
+def _csv_body(p: Path, header: list[str], skip: int, delimiter: str) -> np.ndarray:
+    """The numbers under the header: numpy's C reader; on a cell it cannot read (an empty one, a quoted number,
+    a row of another width), a row-by-row reader that takes an empty cell as NaN and names the row and column at
+    fault. Either holds about one table of floats, not the text's rows as Python strings."""
+    try:
+        with p.open(encoding="utf-8-sig") as fh, warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data": said below, as the rows are counted
+            table = np.loadtxt(fh, delimiter=delimiter, comments="#", skiprows=skip, ndmin=2, dtype=float)
+        if table.shape[0] and table.shape[1] == len(header):
+            return table
+    except ValueError:
+        pass
+    values = array("d")
+    with p.open(newline="", encoding="utf-8-sig") as fh:
+        for number, row in enumerate(csv.reader(fh, delimiter=delimiter), start=1):
+            if number <= skip or not row or row[0].lstrip().startswith("#"):
+                continue
+            if len(row) != len(header):
+                raise SignalError(f"{p.name} row {number}", len(row), f"has a different number of cells than the "
+                                  f"header ({len(header)})")
+            for j, cell in enumerate(row):
+                try:
+                    values.append(float(cell) if cell.strip() else math.nan)
+                except ValueError:
+                    raise SignalError(f"{p.name} row {number}, column {header[j].strip()!r}", cell,
+                                      "must be a number") from None
+    return np.frombuffer(values, dtype=float).reshape(-1, len(header))
 
 
 def read_csv(path, channel: str | None = None, *, sample_rate: float | None = None, time_column: str | None = None,
@@ -363,30 +413,20 @@ def read_csv(path, channel: str | None = None, *, sample_rate: float | None = No
         if b"\0" in fh.read(_SNIFF_BYTES):
             raise SignalError("path", str(p), "cannot be read as CSV: it holds NUL bytes (a binary file, not text)")
     try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:  # utf-8-sig: a spreadsheet's byte-order mark is not text
-            rows = [r for r in csv.reader(fh, delimiter=delimiter) if r and not r[0].lstrip().startswith("#")]
+        header, skip, per_line = _csv_header(p, delimiter)
+        cells = p.stat().st_size / per_line * len(header)
+        if 8 * cells > MAX_CSV_TABLE_BYTES:
+            raise SignalError("path", str(p), f"holds about {cells:.3g} numbers ({8 * cells / 2**30:.3g} GiB as "
+                              f"floats), above the {MAX_CSV_TABLE_BYTES / 2**30:g} GiB a CSV record may hold "
+                              "(geardiag.io.signals.MAX_CSV_TABLE_BYTES); cut it or store it as NetCDF or TDMS")
+        table = _csv_body(p, header, skip, delimiter)
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise SignalError("path", str(p), f"cannot be read as CSV ({type(exc).__name__}: {exc})") from None
-    if len(rows) < 3:
+    if table.shape[0] < 2:
         raise SignalError("path", str(p), "needs a header row and at least 2 rows of samples")
-    header = [h.strip() for h in rows[0]]
+    header = [h.strip() for h in header]
     names = [_name_and_unit(h) for h in header]
-    body = rows[1:]
     width = len(header)
-    for i, r in enumerate(body):
-        if len(r) != width:
-            raise SignalError(f"{p.name} row {i + 2}", len(r), f"has a different number of cells than the header "
-                              f"({width})")
-    try:
-        table = np.array([[float(c) if c.strip() else math.nan for c in r] for r in body])
-    except ValueError:
-        for i, r in enumerate(body):
-            for j, c in enumerate(r):
-                try:
-                    float(c) if c.strip() else None
-                except ValueError:
-                    raise SignalError(f"{p.name} row {i + 2}, column {header[j]!r}", c, "must be a number") from None
-        raise
     short = [n for n, _ in names]
     if time_column is None:
         time_at = next((j for j, n in enumerate(short) if n.lower() in TIME_COLUMNS), None)

@@ -22,6 +22,7 @@ import dask
 import xarray as xr
 
 from geardiag.errors import ParameterError
+from geardiag.frequencies import characteristic_frequencies
 from geardiag.io.config import DEFAULT, case_from_dict, load_case
 from geardiag.params import Case
 
@@ -122,6 +123,12 @@ def stored_case(path: str | Path) -> Case | None:
                              "invalid: give the case to read the file with (case)") from None
 
 
+def _kinematics(drivetrain) -> tuple:
+    """Each shaft's and mesh's frequency per rotor Hz, rounded to 9 digits: what the combs of a record follow."""
+    lines = characteristic_frequencies(drivetrain, 1.0)
+    return tuple((k, round(v, 9)) for table in (lines.shaft_hz, lines.mesh_hz) for k, v in sorted(table.items()))
+
+
 def case_for(path: str | Path, case: Case | None = None, reference: str | Path | None = None
              ) -> tuple[Case, str, bool]:
     """The case to read the file ``path`` with, where it came from, and whether it is the file's own.
@@ -133,11 +140,15 @@ def case_for(path: str | Path, case: Case | None = None, reference: str | Path |
     ``reference``: a healthy record of the same machine (a baseline). Where only it stores a
     case, that case is read; where both files store one, their drivetrains must be the same
     (their faults and operation may differ), else a ParameterError names both, whatever
-    ``case`` says. A given ``case`` replaces a stored case that is invalid.
+    ``case`` says. A given ``case`` replaces a stored case that is invalid; one whose
+    kinematics (each shaft's and mesh's frequency per rotor Hz, so the teeth and the stages)
+    differ from a stored case's is another machine, and a ParameterError ("case") says so:
+    read that way, a record of the reference drivetrain was once compared under spur-rig's
+    combs without a word.
     """
     files = [Path(path)] + ([Path(reference)] if reference is not None else [])
     own = []
-    for file in files if case is None or reference is not None else ():
+    for file in files:
         try:
             own.append(stored_case(file))
         except ParameterError:
@@ -153,6 +164,12 @@ def case_for(path: str | Path, case: Case | None = None, reference: str | Path |
                              f"{files[0].name} ({mine.name!r}; they differ in {', '.join(differ)}): a baseline must "
                              "be a record of the same machine")
     if case is not None:
+        for file, stored in zip(files, own):
+            if stored is not None and _kinematics(stored.drivetrain) != _kinematics(case.drivetrain):
+                raise ParameterError("case", case.drivetrain.name, f"is not the machine of {file.name}, whose stored "
+                                     f"case is {stored.drivetrain.name!r} (their shaft and mesh frequencies per rotor "
+                                     "Hz differ): leave it out to read the record with its own case, or give that "
+                                     "machine's")
         return case, "given", False
     for i, stored in enumerate(own):
         if stored is not None:

@@ -46,7 +46,7 @@ from geardiag.errors import ParameterError
 from geardiag.model.torsional import TorsionalModel, rigid_speeds
 from geardiag.operating.profile import OperatingProfile, profile_state
 from geardiag.operating.rotor import aerodynamic_torque, optimum, rated_rotor_speed, region2_gain
-from geardiag.operating.wind import kaimal_length, turbulent_wind
+from geardiag.operating.wind import kaimal_length, synthesis_bytes, turbulent_wind
 from geardiag.params import Wind
 
 STEPS_PER_TIME_CONSTANT = 10
@@ -59,8 +59,9 @@ diverges."""
 WIND_RECORD = 600.0
 """Shortest wind record synthesised [s]: the ten-minute period of IEC 61400-1's turbulence statistics."""
 
-__all__ = ["STEPS_PER_TIME_CONSTANT", "WIND_RECORD", "equivalent_inertia", "generator_ratio", "integrate_speed",
-           "time_constant", "WindRun", "region2_law", "rotor_response", "wind_profile", "load_torques"]
+__all__ = ["STEPS_PER_TIME_CONSTANT", "WIND_RECORD", "wind_bytes", "equivalent_inertia", "generator_ratio",
+           "integrate_speed", "time_constant", "WindRun", "region2_law", "rotor_response", "wind_profile",
+           "load_torques"]
 
 
 def equivalent_inertia(model: TorsionalModel) -> float:
@@ -153,6 +154,17 @@ def rotor_response(wind_speed, wind: Wind, inertia: float, omega0: float) -> Win
     return WindRun(half[::2][: steps + 1], vs, omega, np.asarray(torque, dtype=float), k, tsr, rated)
 
 
+def _wind_record(wind: Wind, duration: float) -> tuple[int, float]:
+    """The rigid-body steps of a run of ``duration`` [s] after the spin-up, and the wind record synthesised [s]."""
+    steps = int(math.ceil((wind.spin_up + duration) / wind.step - 1e-9))
+    return steps, max(WIND_RECORD, (2 * steps + 1) * 0.5 * wind.step)
+
+
+def wind_bytes(wind: Wind, duration: float) -> float:
+    """Peak bytes :func:`wind_profile` holds synthesising ``wind`` for a run of ``duration`` [s] (nothing is built)."""
+    return synthesis_bytes(_wind_record(wind, duration)[1], 0.5 * wind.step)
+
+
 def wind_profile(wind: Wind, inertia: float, duration: float, rng: np.random.Generator) -> OperatingProfile:
     """The operating profile a synthetic ``wind`` gives a drivetrain of inertia ``inertia`` [kg m^2].
 
@@ -168,6 +180,13 @@ def wind_profile(wind: Wind, inertia: float, duration: float, rng: np.random.Gen
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise ParameterError("duration", duration, "must be a finite number of seconds > 0")
     tsr, k = region2_law(wind)
+    rated = rated_rotor_speed(wind.rated_power, k)
+    if tsr * wind.mean_speed / wind.rotor_radius >= rated:  # before the step, which scales with the speed
+        raise ParameterError("operating.wind.mean_speed_m_per_s", wind.mean_speed,
+                             f"puts the rotor's region-2 equilibrium above its rated speed "
+                             f"{rated / (2 * math.pi):.4g} Hz ({wind.rated_power / 1e3:g} kW); region 2 (modelled; "
+                             f"region 3's pitch control is not) needs a mean speed below "
+                             f"{math.floor(rated * wind.rotor_radius / tsr * 1000) / 1000:g} m/s")  # rounded down
     tau = time_constant(inertia, k, tsr * wind.mean_speed / wind.rotor_radius)
     if wind.step > tau / STEPS_PER_TIME_CONSTANT:
         raise ParameterError("operating.wind.step_s", wind.step,
@@ -175,9 +194,7 @@ def wind_profile(wind: Wind, inertia: float, duration: float, rng: np.random.Gen
                              f"J_eq / (3 k omega) = {tau:.3g} s (J_eq {inertia:.4g} kg m^2 under a rotor of radius "
                              f"{wind.rotor_radius:g} m), so the step must be at most "
                              f"{tau / STEPS_PER_TIME_CONSTANT:.3g} s; or give the rotor that drives it")
-    total = wind.spin_up + duration
-    steps = int(math.ceil(total / wind.step - 1e-9))
-    record = max(WIND_RECORD, (2 * steps + 1) * 0.5 * wind.step)
+    steps, record = _wind_record(wind, duration)
     v = turbulent_wind(wind.mean_speed, wind.turbulence_intensity, kaimal_length(wind.hub_height), record,
                        0.5 * wind.step, rng, rotor_radius=wind.rotor_radius)[: 2 * steps + 1]
     run = rotor_response(v, wind, inertia, tsr * wind.mean_speed / wind.rotor_radius)

@@ -73,7 +73,7 @@ from geardiag.errors import ParameterError
 
 __all__ = ["TURBULENCE_CLASSES", "NTM_OFFSET", "COHERENCE_DECAY", "turbulence_scale", "kaimal_length",
            "ntm_standard_deviation", "kaimal_spectrum", "kaimal_variance", "coherence", "disc_coherence",
-           "turbulent_wind"]
+           "turbulent_wind", "synthesis_bytes"]
 
 TURBULENCE_CLASSES = {"A": 0.16, "B": 0.14, "C": 0.12}
 """I_ref of the IEC 61400-1 Ed. 3 turbulence categories ([1] Table 1; [3])."""
@@ -146,6 +146,17 @@ def disc_coherence(frequency, radius: float, mean_speed: float, length: float) -
     density = (16.0 / math.pi) * s * (np.arccos(s) - s * np.sqrt(1.0 - s * s))  # [6], per unit s
     coh = coherence(2.0 * radius * s, f[..., None], mean_speed, length)
     return np.sum(coh * (w * density), axis=-1)
+
+
+def synthesis_bytes(duration: float, dt: float) -> float:
+    """Peak bytes :func:`turbulent_wind` holds for a rotor-effective wind of ``duration`` [s] at step ``dt`` [s].
+
+    The disc coherence is evaluated at every harmonic and quadrature node at once: about
+    2 x 256 + 8 values of 8 bytes per harmonic (measured with tracemalloc: 517 values per
+    harmonic at 24,000 and at 120,000 samples).
+    """
+    harmonics = max(2, round(duration / dt)) / 2
+    return 8.0 * harmonics * (2 * _DISC_NODES + 8)
 
 
 def turbulent_wind(mean_speed: float, turbulence_intensity: float, length: float, duration: float, dt: float,

@@ -98,6 +98,12 @@ class Gear:
             root > 0,
             f"gives a root radius of {root / MM:.2f} mm; a gear with {self.teeth} teeth needs a smaller value",
         )
+        if self.base_radius is not None:  # the lever arm of this gear's teeth, not another machine's
+            involute_base = involute.base_radius(self.teeth, self.module, self.pressure_angle)
+            _check(self, "base_radius", 0.5 <= self.base_radius / involute_base <= 2.0,
+                   f"must be within a factor 2 of the teeth's involute base radius m z cos(alpha) / 2 = "
+                   f"{involute_base / MM:.4g} mm (the paper's Table 1 radii differ from it by up to 10 %); omit it "
+                   "to take that value")
         if self.bore_radius is not None:
             _check(self, "bore_radius", not self.internal,
                    "is the hub bore of an external gear (used by the fillet-foundation term); omit it for a ring")

@@ -386,6 +386,11 @@ def settle(solve_with, gate):
     return result, gate, bool(np.any(changes >= 2))
 
 
+SCALE_SPREAD = 1e12
+"""Largest ratio of K_mean's diagonal terms read as one drivetrain's: with double precision's 2.2e-16, a
+solve then keeps the softest terms to about 1e-4 of themselves."""
+
+
 def static_state(system: LinearSystem) -> np.ndarray:
     """Solution of K_mean x = f (mean of each table); minimum-norm if K_mean is singular.
 
@@ -396,6 +401,13 @@ def static_state(system: LinearSystem) -> np.ndarray:
     x, *_ = scipy.linalg.lstsq(K, system.load)
     residual = np.linalg.norm(K @ x - system.load)
     if residual > 1e-9 * max(np.linalg.norm(system.load), 1e-300):
+        diagonal = np.abs(np.diag(K))
+        spread = diagonal.max() / diagonal[diagonal > 0].min() if np.any(diagonal > 0) else 0.0
+        if spread > SCALE_SPREAD:  # not a free motion: terms so far apart that double precision loses the soft ones
+            raise ParameterError("drivetrain", f"K_mean's diagonal spans {spread:.3g}",
+                                 f"more than the {SCALE_SPREAD:g} double precision holds apart, so K_mean is "
+                                 "numerically singular: a stiffness, base radius or bearing stiffness is out of scale "
+                                 "(the built-in drivetrains' span 4e2 to 2e4)")
         raise ParameterError("load", system.load.tolist(),
                              "has a component along a free rigid-body motion of K_mean: no static state exists")
     return x
