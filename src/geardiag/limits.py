@@ -140,6 +140,20 @@ def top_speed(case: Case) -> tuple[float, str]:
     return nominal
 
 
+def _fastest_mesh(case: Case) -> tuple[float, str, str, dict[str, float]]:
+    """The highest rotor speed the run reaches [Hz] and what it is, the fastest stage, and each stage's mesh
+    frequency per rotor Hz."""
+    speed, what = top_speed(case)
+    per_hz = {stage: float(f) for stage, f in characteristic_frequencies(case.drivetrain, 1.0).mesh_hz.items()}
+    return speed, what, max(per_hz, key=per_hz.get), per_hz
+
+
+def _largest_dt(case: Case) -> float:
+    """The largest time step that resolves the fastest mesh (:func:`check_mesh_resolution`) [s]."""
+    speed, _, stage, per_hz = _fastest_mesh(case)
+    return 1 / (STEPS_PER_PERIOD[case.simulation.method] * per_hz[stage] * speed)
+
+
 def check_mesh_resolution(case: Case) -> None:
     """Refuse a time step with fewer than ``solve.STEPS_PER_PERIOD[method]`` steps per period of the fastest mesh.
 
@@ -152,9 +166,7 @@ def check_mesh_resolution(case: Case) -> None:
     configurations have 300 to 1050 steps per period of their fastest mesh.
     """
     sim = case.simulation
-    speed, what = top_speed(case)
-    per_hz = {stage: float(f) for stage, f in characteristic_frequencies(case.drivetrain, 1.0).mesh_hz.items()}
-    stage = max(per_hz, key=per_hz.get)
+    speed, what, stage, per_hz = _fastest_mesh(case)
     mesh_hz = per_hz[stage] * speed  # mesh frequencies are proportional to the rotor speed
     least = STEPS_PER_PERIOD[sim.method]
     if sim.dt * mesh_hz * least <= 1.0 + 1e-12:
@@ -176,11 +188,13 @@ def check_resources(case: Case) -> Estimate:
     """
     sim, est = case.simulation, estimate(case)
     if not est.steps <= MAX_STEPS:
+        coarser = sim.duration / MAX_STEPS  # offered only where it still resolves the fastest mesh
         raise ParameterError(
             "simulation.duration_s / dt_s", f"{sim.duration:g} s / {sim.dt:g} s",
             f"needs {est.steps:.3g} integration steps, above the limit of {MAX_STEPS:.0e} (geardiag.limits."
-            f"MAX_STEPS); allowed: dt_s >= {sim.duration / MAX_STEPS:.3g} s for this duration, or duration_s <= "
-            f"{MAX_STEPS * sim.dt:.3g} s at this dt_s")
+            f"MAX_STEPS); allowed: "
+            + (f"dt_s >= {coarser:.3g} s for this duration, or " if coarser <= _largest_dt(case) else "")
+            + f"duration_s <= {MAX_STEPS * sim.dt:.3g} s at this dt_s")
     if not est.bytes <= MAX_RESULT_BYTES:
         raise _too_large(case, est)
     wind = case.operating.wind

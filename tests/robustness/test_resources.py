@@ -75,6 +75,13 @@ def test_simulate_refuses_a_huge_duration(tmp_path):
             "duration_s <= 1e+04 s")
 
 
+def test_a_coarser_step_is_offered_only_where_it_still_resolves_the_mesh(tmp_path):
+    """1e12 s needs dt_s >= 500 s to fit MAX_STEPS, which resolves no mesh: only the shorter duration is offered."""
+    line = refused(cli("simulate", "-o", tmp_path / "r.nc", "--duration", "1e12"), "MAX_STEPS", "duration_s <= 1e+04 s")
+    assert "dt_s >=" not in line
+    refused(cli("simulate", "-o", tmp_path / "r.nc", "--duration", "2e4"), "MAX_STEPS", "dt_s >= 1e-05 s")
+
+
 def test_study_refuses_a_huge_duration(tmp_path):
     refused(cli("study", "--duration", "1e6", "-o", tmp_path / "study"), "integration steps", "MAX_STEPS")
     assert not (tmp_path / "study").exists(), "refused before anything was created"
