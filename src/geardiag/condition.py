@@ -373,7 +373,8 @@ def check_speed_reference(conditioned: Conditioned, drivetrain: Drivetrain, nomi
     x, fs, claimed = conditioned.signal.samples, conditioned.signal.sample_rate, conditioned.rotor_hz
     tolerance = min(TRACKING_BAND, 2 / (conditioned.signal.duration * claimed * min(ratios.values())))
     advice = ("the tachometer's pulses per revolution (tacho_ppr) and shaft (tacho_shaft)" if tacho is not None
-              else "the rotor speed given (rotor_hz)")
+              else "the rotor speed given (rotor_hz)" if math.isnan(conditioned.variation)  # a constant speed's
+              else "the rotor angle given with the record")
     for about in (claimed, nominal_hz):
         try:
             lines = estimate_rotor_speed(x, fs, ratios, about, top_hz=0.98 * fs / 2)

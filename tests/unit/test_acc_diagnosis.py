@@ -129,7 +129,7 @@ def test_a_record_too_short_for_the_averages_is_refused_before_the_grid(case, mo
         D.diagnose(record, case, "acceleration:housing", rotor_hz=0.3, gears=("planet_1",))
     message = str(info.value)
     assert "\n" not in message and info.value.field == "record" and "planet_1" in message
-    need = float(message.split("needs at least ")[1].split(" s")[0])
+    need = float(message.split("needs about ")[1].split(" s")[0])
     assert 10 < need < 20
     # the length it asks for is enough: the averages of a record that long are formed
     longer = Signal(np.random.default_rng(0).normal(size=int(math.ceil(need) * fs)), fs, "acceleration:housing")

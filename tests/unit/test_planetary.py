@@ -91,3 +91,26 @@ def test_a_record_too_short_for_three_segments_is_refused():
     with pytest.raises(SignalError, match="record") as info:
         windowed_averages(np.ones(carrier.size), fs, angles, planet_windows(carrier, planets, 0.0), top_order=20)
     assert "too few for 3 segment averages" in info.value.expected
+
+
+@pytest.mark.parametrize("carrier_revs", [0.5, 0.6, 0.7, 0.75])
+def test_the_length_a_refusal_asks_for_is_enough(carrier_revs):
+    """The refusal says how long the record must be; a record of that length (sampled the same way) is averaged.
+
+    Measured from 1 to 1.5 s: asked 1.63 to 1.69 s, each enough. A record of 0.6 or 0.8 s shows too
+    little of the windows' pattern and asks for 1.12 or 1.16 s, which is not (then 1.63 s is asked).
+    The span from the record's start alone once asked for 1.88 s where a 2 s record was refused."""
+    fs, fc = 2000.0, 0.5
+    planets = np.array([0.0, 1 / 3, 2 / 3])
+
+    def attempt(seconds):
+        carrier = fc * np.arange(int(seconds * fs)) / fs
+        angles = gear_angles(carrier, planets, "sun", 84, 22)
+        return windowed_averages(np.ones(carrier.size), fs, angles, planet_windows(carrier, planets, 0.0),
+                                 top_order=20)
+
+    with pytest.raises(SignalError) as info:
+        attempt(carrier_revs / fc)
+    needed = float(info.value.expected.split("needs about ")[1].split(" s")[0])
+    assert needed > carrier_revs / fc
+    assert attempt(needed).averages.shape[0] >= 3

@@ -174,9 +174,9 @@ def windowed_averages(x, fs: float, angles: np.ndarray, weights: np.ndarray, top
         d = den[k].reshape(k, per_rev)
         if np.min(d) >= COVERAGE:
             return WindowedAverages(num[k].reshape(k, per_rev) / d, per_rev, revolutions)
-    covered = np.cumsum(arrival.reshape(_ARRIVAL_CHUNKS, per_rev), axis=0).min(axis=1) >= COVERAGE
-    need = (f"at least {MIN_SEGMENTS * (np.argmax(covered) + 1) / _ARRIVAL_CHUNKS * x.size / fs:.3g} s"
-            if covered.any() else f"more than {MIN_SEGMENTS * x.size / fs:.3g} s")
+    span = _covering_span(arrival.reshape(_ARRIVAL_CHUNKS, per_rev))
+    need = (f"about {MIN_SEGMENTS * (span + 1) / _ARRIVAL_CHUNKS * x.size / fs:.3g} s (as far as this record shows "
+            "the windows' pattern)" if span else f"more than {MIN_SEGMENTS * x.size / fs:.3g} s")  # + 1: a cut chunk
     raise SignalError("record", f"{x.size / fs:.3g} s",
                       f"covers {revolutions:.3g} revolutions of the gear, too few for {MIN_SEGMENTS} segment averages "
                       f"in which every angle is seen through the sensor's window: needs {need}")
@@ -184,6 +184,24 @@ def windowed_averages(x, fs: float, angles: np.ndarray, weights: np.ndarray, top
 
 _ARRIVAL_CHUNKS = 64
 """The refusal's resolution: how long a record must be is said to 1/64 of the record."""
+
+
+def _covering_span(arrival: np.ndarray) -> int:
+    """The fewest consecutive chunks that give every bin COVERAGE wherever they start in the record (0: none do).
+
+    ``arrival``: the window weight per (chunk, bin). A segment must cover every bin on its own, and
+    where it starts decides when the windows pass: the span is the longest, over the starts from
+    which some run of chunks before the record's end covers, of the shortest such run (the span
+    from the record's start alone once said 1.88 s for a 2 s record that three segments did not
+    cover).
+    """
+    total = np.vstack([np.zeros(arrival.shape[1]), np.cumsum(arrival, axis=0)])
+    longest = 0
+    for start in range(arrival.shape[0]):
+        reached = np.flatnonzero((total[start + 1:] - total[start]).min(axis=1) >= COVERAGE)
+        if reached.size:
+            longest = max(longest, int(reached[0]) + 1)
+    return longest
 
 
 def read_at_bins(x: np.ndarray, angle: np.ndarray, weight: np.ndarray,
