@@ -137,6 +137,26 @@ def test_a_record_too_short_for_the_averages_is_refused_before_the_grid(case, mo
     assert comb_reading(longer.samples, fs, combs["planet_1"], 0.3, case, HOUSING).synchronous
 
 
+
+def test_a_gear_short_of_both_its_averages_and_its_spectrum_is_told_both(case, monkeypatch):
+    """2 s of the sun through the housing sensor: too short for its windowed averages (about 2.7 s) and for its
+    comb's resolution (6.97 s). Told only the first, a user who gave 2.7 s was then told 6.97 s."""
+    class Judged(Exception):
+        pass
+
+    def judged(*args, unchecked=(), **kwargs):
+        raise Judged(dict(unchecked))
+
+    monkeypatch.setattr(D.run, "run_grid", lambda *a, **k: [])  # no grid: what is judged is all this reads
+    monkeypatch.setattr(D.run, "evaluate", judged)
+    fs = 10_000.0
+    record = Signal(np.random.default_rng(1).normal(size=int(2 * fs)), fs, "acceleration:housing", "m/s^2")
+    with pytest.raises(Judged) as info:
+        D.diagnose(record, case, "acceleration:housing", rotor_hz=0.3, gears=("sun", "gear4"))
+    why = info.value.args[0]["sun"]
+    assert "segment averages" in why and "needs about 2.7" in why, why
+    assert "its comb needs a record of at least 6.97 s" in why, why
+
 def test_a_ring_accelerometer_without_a_speed_reference_is_not_searched_for_a_swept_speed(case, monkeypatch):
     """Its whole record showing no mesh line is refused, asking for the speed, before any middle-part search."""
     from geardiag.diagnose import run as run_module  # noqa: PLC0415

@@ -470,15 +470,14 @@ def diagnose(
     readable_combs, unchecked = [], []
     for comb in combs:
         short = synchronous_shortfall(signal.samples, signal.sample_rate, comb, speed.rotor_hz, case, quantity,
-                                      signal.start)
-        if short is not None:  # a windowed synchronous average needs several passes of each angle
-            unchecked.append((comb.gear, short))
-        elif readable(comb, speed.rotor_hz, signal.duration, signal.sample_rate):
+                                      signal.start)  # a windowed synchronous average needs several passes of each angle
+        resolution, top = comb.needed_record(speed.rotor_hz)
+        spectrum = None if readable(comb, speed.rotor_hz, signal.duration, signal.sample_rate) else (
+            f"its comb needs a record of at least {record_length(resolution):.3g} s sampled above {2 * top:.4g} Hz")
+        if short is None and spectrum is None:
             readable_combs.append(comb)
-        else:
-            resolution, top = comb.needed_record(speed.rotor_hz)
-            unchecked.append((comb.gear, f"its comb needs a record of at least {record_length(resolution):.3g} s "
-                                         f"sampled above {2 * top:.4g} Hz"))
+        else:  # both said where both fall short: the longer is what the gear needs
+            unchecked.append((comb.gear, "; ".join(why for why in (short, spectrum) if why)))
     if not readable_combs and unchecked:
         gear, why = unchecked[0]
         raise SignalError("record", f"{signal.duration:.3g} s", f"reads no comb of {quantity.name}; the {gear} "
