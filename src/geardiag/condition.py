@@ -35,7 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
+from geardiag.analysis import indicators, peaks
 from geardiag.analysis.order import angular_resample, demodulated_angle, pulse_times, shaft_angle
+from geardiag.analysis.spectra import amplitude_spectrum
 from geardiag.analysis.speed import SpeedWarning, estimate_rotor_speed
 from geardiag.errors import SignalError
 from geardiag.frequencies import characteristic_frequencies
@@ -355,22 +357,26 @@ def check_speed_reference(conditioned: Conditioned, drivetrain: Drivetrain, nomi
                           tacho: Tacho | None = None) -> None:
     """Warn (SpeedWarning) when the mesh lines put the rotor at another speed than the record's speed reference.
 
-    The reference is a tachometer ``tacho``, a given rotor angle or a given constant rotor speed
-    (``conditioned.source`` names it). A wrong pulses per revolution or shaft scales a
-    tachometer's angle, and so its speed, by a constant factor; the record resampled to that
-    angle at that mean speed still shows its mesh lines where the true mean speed puts them,
-    whatever the factor. The speed they give (:func:`geardiag.analysis.speed.estimate_rotor_speed`
-    about the reference's speed, then about the configuration's ``nominal_hz``), when the other
-    stages confirm it, is compared with the reference's: they must agree within two bins of
-    the record's spectrum at the first stage's mesh line (0.2 % for 40 s of the reference
-    drivetrain at 0.3 Hz; an off-by-one of 60 pulses is 1.7 %; a right tachometer agreed within
-    3e-6 on synthetic records of +/- 0 to 10 % speed). A warning, not a refusal: the reference
-    is usually the better one, and lines lost in noise prove nothing (then nothing is said).
+    The reference (``conditioned.source``): a tachometer ``tacho``, a given rotor angle or constant speed. A
+    wrong pulses per revolution or shaft scales a tachometer's speed by a constant factor, and the record
+    resampled to its angle still shows the mesh lines where the true mean speed puts them. When no stage's
+    mesh line stands where the reference puts it (a housing accelerometer of two-stage-planetary shows lines
+    that make 0.248 Hz consistent for a right tachometer's 0.2017 Hz), the speed the lines give
+    (:func:`geardiag.analysis.speed.estimate_rotor_speed` about the reference's, then about ``nominal_hz``),
+    if the other stages confirm it, must agree with the reference's within two bins at the first stage's
+    mesh line (0.2 % for 40 s of the reference drivetrain at 0.3 Hz; an off-by-one of 60 pulses is 1.7 %;
+    a right tachometer agreed within 3e-6 on synthetic records of +/- 0 to 10 % speed). A warning: lines
+    lost in noise prove nothing (then nothing is said).
     """
     if conditioned.rotor_hz is None:
         return
     ratios = characteristic_frequencies(drivetrain, 1.0).mesh_hz
     x, fs, claimed = conditioned.signal.samples, conditioned.signal.sample_rate, conditioned.rotor_hz
+    spec = amplitude_spectrum(x, fs, window="hann")
+    presence = peaks.detection_threshold_db(0.01 / max(spec.frequency.size, 1))  # as the speed estimate's
+    if any(indicators.line_level(spec, r * claimed).snr_db >= presence for r in ratios.values()
+           if r * claimed < 0.98 * fs / 2):
+        return
     tolerance = min(TRACKING_BAND, 2 / (conditioned.signal.duration * claimed * min(ratios.values())))
     advice = ("the tachometer's pulses per revolution (tacho_ppr) and shaft (tacho_shaft)" if tacho is not None
               else "the rotor speed given (rotor_hz)" if math.isnan(conditioned.variation)  # a constant speed's

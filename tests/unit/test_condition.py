@@ -160,6 +160,18 @@ def test_a_tachometer_whose_pulses_per_revolution_are_wrong_is_warned_of(given):
     assert f"({60 / given:.3g} times)" in str(caught[0].message)
 
 
+
+def test_a_right_tachometer_beside_lines_of_another_consistent_speed_is_not_doubted():
+    """Every stage's line also at 1.2 times its order, three times as strong (as a housing accelerometer of
+    two-stage-planetary shows 0.248 Hz consistent for its tachometer's 0.2017 Hz): the lines where the
+    tachometer puts them stand, so nothing is said."""
+    signal, rev, tacho = record(duration=40.0, kind="sine", amplitude=0.05)
+    other = sum(3 * np.cos(2 * np.pi * 1.2 * order * rev) for order in MESH.values())
+    confusing = Signal(signal.samples + other, FS, signal.name, signal.unit)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SpeedWarning)
+        conditioned_record(confusing, CASE, gear_combs(CASE.drivetrain)[:1], tacho=tacho)
+
 def test_a_given_rotor_speed_the_mesh_lines_contradict_is_warned_of():
     """A constant 0.3 Hz record given as 0.31 Hz (3 %): the lines say 0.3; given as 0.3, nothing is said."""
     signal, _, _ = record(duration=40.0, kind="sine", amplitude=0.0)

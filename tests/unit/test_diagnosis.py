@@ -583,6 +583,25 @@ def test_evaluate_recovers_an_off_grid_level(case, synthetic_grid, level, quanti
     assert out["verdict"] == result.verdict and len(out["severity_interval"]) == 2
 
 
+
+def test_healthy_is_not_said_at_a_speed_no_other_stage_confirms(case, synthetic_grid):
+    """The same healthy record judged at the same speed, once confirmed by every stage's mesh line and once
+    with the speed estimate's second stage missing: a comb read where an unconfirmed speed puts it proves no
+    health (two-stage-planetary's housing record of a 0.3 sun2 crack, read at 0.157 Hz for 0.202, said
+    "healthy, at most 0.000")."""
+    ds = synthetic_response(case, 0.0, np.random.default_rng(7), seconds=10.0, noise=3.0)
+    x = ds["contact_force"].sel(mesh="sun-planet_1").values
+    quantity = channels.parse_quantity("contact_force:sun-planet_1", case.drivetrain)
+    speed = estimate_rotor_speed(x, FS, characteristic_frequencies(case.drivetrain, 1.0).mesh_hz, 0.3)
+    assert speed.consistent
+    confirmed = D.evaluate(Signal(x, FS, quantity.name), case, quantity, speed, synthetic_grid)
+    assert confirmed.verdict == "healthy", confirmed.reasons
+    lines = tuple((stage, f, snr if stage == "stage1" else -3.0) for stage, f, snr in speed.stage_lines)
+    unconfirmed = dataclasses.replace(speed, stage_lines=lines)
+    assert not unconfirmed.consistent
+    doubted = D.evaluate(Signal(x, FS, quantity.name), case, quantity, unconfirmed, synthetic_grid)
+    assert doubted.verdict == "inconclusive" and doubted.reasons[0].startswith("healthy only at an unconfirmed speed")
+
 def test_a_fault_beyond_the_grids_deepest_level_is_named_with_that_level_as_its_lower_end(case, synthetic_grid):
     """A crack of 0.9 against the grid's levels up to 0.5: the feature's whole interval lies beyond the grid.
 

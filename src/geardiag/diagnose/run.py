@@ -209,8 +209,8 @@ def conditioned_record(signal: Signal, case: Case, combs: Sequence[GearComb], *,
     if given:
         conditioned = condition(signal, case.drivetrain, resolution_hz=resolution, top_hz=top, tacho=tacho,
                                 rotor_hz=rotor_hz, rotor_angle=rotor_angle)
+        speed = speed_of(conditioned.signal, case, conditioned.rotor_hz, combs)  # checks a given speed first
         check_speed_reference(conditioned, case.drivetrain, case.operating.rotor_speed, tacho)
-        speed = speed_of(conditioned.signal, case, conditioned.rotor_hz, combs)
         return conditioned, speed if rotor_hz is not None else replace(speed, source=conditioned.source)
     unconfirmed = None  # the whole record's error, when the speed is a stretch's estimate no other stage confirmed
     with warnings.catch_warnings(record=True) as caught:
@@ -341,6 +341,8 @@ def evaluate(signal: Signal, case: Case, quantity: Quantity, speed: SpeedEstimat
                           + ", ".join(r.gear for r in judged_all) + " would barely change this signal (its most "
                           "severe case less than doubles the healthy feature over the lines the noise leaves)")
     verdict, judged, reasons, alternatives = conclude(results)
+    if verdict == "healthy" and not speed.consistent:  # its combs read where a speed no other stage confirms puts them
+        verdict, reasons = "inconclusive", [f"healthy only at an unconfirmed speed: {speed.inconsistency()}", *reasons]
     if unchecked:
         reasons.append("not checked: " + "; ".join(f"{g} ({why})" for g, why in unchecked))
     spread = "" if math.isnan(speed.rotor_hz_std) else f" +/- {speed.rotor_hz_std:.2g} (standard error)"
