@@ -394,6 +394,7 @@ def check_speed_reference(conditioned: Conditioned, drivetrain: Drivetrain, nomi
                           f"{advice}", SpeedWarning, stacklevel=3)
             return
 
+
 def _settled(signal: Signal, drivetrain: Drivetrain, stage: str, centre: float, band: float,
              passes: int) -> tuple[np.ndarray, float]:
     """The angle tracked from (centre, band), re-centred and re-sized on its own range until it settles."""

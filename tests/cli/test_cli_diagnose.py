@@ -141,7 +141,6 @@ def test_spectrum_labels_the_peaks(files, tmp_path):
     assert "f2m" in table and (tmp_path / "s.png").stat().st_size > 10_000
 
 
-
 def test_spectrum_warns_of_a_speed_the_other_stages_lines_do_not_confirm(tmp_path):
     """One line at 101.1 Hz, none else: read as the second stage's mesh line it gives 0.3618 Hz, where the first
     stage's line should stand at 30.4 Hz and does not. (A housing accelerometer of a 0.3 Hz record read so.)"""
@@ -152,6 +151,7 @@ def test_spectrum_warns_of_a_speed_the_other_stages_lines_do_not_confirm(tmp_pat
         out = json.loads(run("spectrum", tmp_path / "one.csv", "--variable", "a", "--json").stdout)
     assert out["rotor_hz"] == pytest.approx(101.1 / 279.4545, rel=1e-3)
     assert "not confirmed by the other stages" in out["rotor_hz_source"]
+
 
 def _csv(path, fs, seconds, nan_at=None):
     t = np.arange(int(fs * seconds)) / fs

@@ -122,7 +122,6 @@ def test_a_wind_whose_rated_speed_the_step_cannot_resolve_is_refused():
     assert info.value.field == "simulation.dt_s"
 
 
-
 @pytest.mark.parametrize("edit, named", [({"step": 1e-5}, "step_s >="), ({"spin_up": 1e12}, "spin_up_s <=")])
 def test_a_wind_too_large_to_synthesise_is_refused_with_a_value_that_fits(edit, named):
     """A wind step of 10 us (232 GiB of synthesis) or a spin-up of 1e12 s: refused before any array is built,
@@ -140,6 +139,7 @@ def test_a_wind_too_large_to_synthesise_is_refused_with_a_value_that_fits(edit, 
     assert wind_bytes(fits, case.simulation.duration) <= MAX_RESULT_BYTES < wind_bytes(wind, case.simulation.duration)
 
 # -- 2. a profile the simulation cannot follow -----------------------------------------------
+
 
 def test_a_tenfold_speed_step_in_a_picosecond_is_refused(tmp_path):
     path = profile(tmp_path, ["0,0.3,2.5e5", "1e-12,3.0,2.5e5", "1,3.0,2.5e5"])

@@ -92,7 +92,6 @@ def test_a_baseline_of_another_drivetrain_is_refused(rig, config):
                    "other.nc", "kumar-roy-2022", "faulty.nc", "'rig'", "same machine")
 
 
-
 @pytest.mark.parametrize("command", [("diagnose", "{r}", "--baseline", "{r}", "--channel", CHANNEL),
                                      ("diagnose", "{r}", "--channel", CHANNEL, "--gears", "gear1"),
                                      ("spectrum", "{r}", "--variable", CHANNEL)], ids=["baseline", "model", "spectrum"])
@@ -107,6 +106,7 @@ def test_a_config_of_another_machine_than_the_records_is_refused(rig, command):
     assert store.case_for(rig["faulty"], load_case(str(rig["config"])))[1] == "given"
 
 # -- 3. a given rotor speed the record cannot hold --------------------------------------------
+
 
 @pytest.mark.parametrize(("rotor_hz", "fragment"), [("1e300", "beyond the band read (0.45 fs)"),
                                                    ("1e-300", "at this speed it is too short")],

@@ -137,7 +137,6 @@ def test_a_record_too_short_for_the_averages_is_refused_before_the_grid(case, mo
     assert comb_reading(longer.samples, fs, combs["planet_1"], 0.3, case, HOUSING).synchronous
 
 
-
 def test_a_gear_short_of_both_its_averages_and_its_spectrum_is_told_both(case, monkeypatch):
     """2 s of the sun through the housing sensor: too short for its windowed averages (about 2.7 s) and for its
     comb's resolution (6.97 s). Told only the first, a user who gave 2.7 s was then told 6.97 s."""
@@ -156,6 +155,7 @@ def test_a_gear_short_of_both_its_averages_and_its_spectrum_is_told_both(case, m
     why = info.value.args[0]["sun"]
     assert "segment averages" in why and "needs about 2.7" in why, why
     assert "its comb needs a record of at least 6.97 s" in why, why
+
 
 def test_a_ring_accelerometer_without_a_speed_reference_is_not_searched_for_a_swept_speed(case, monkeypatch):
     """Its whole record showing no mesh line is refused, asking for the speed, before any middle-part search."""

@@ -160,7 +160,6 @@ def test_a_tachometer_whose_pulses_per_revolution_are_wrong_is_warned_of(given):
     assert f"({60 / given:.3g} times)" in str(caught[0].message)
 
 
-
 def test_a_right_tachometer_beside_lines_of_another_consistent_speed_is_not_doubted():
     """Every stage's line also at 1.2 times its order, three times as strong (as a housing accelerometer of
     two-stage-planetary shows 0.248 Hz consistent for its tachometer's 0.2017 Hz): the lines where the
@@ -172,6 +171,7 @@ def test_a_right_tachometer_beside_lines_of_another_consistent_speed_is_not_doub
         warnings.simplefilter("error", SpeedWarning)
         conditioned_record(confusing, CASE, gear_combs(CASE.drivetrain)[:1], tacho=tacho)
 
+
 def test_a_given_rotor_speed_the_mesh_lines_contradict_is_warned_of():
     """A constant 0.3 Hz record given as 0.31 Hz (3 %): the lines say 0.3; given as 0.3, nothing is said."""
     signal, _, _ = record(duration=40.0, kind="sine", amplitude=0.0)
@@ -182,6 +182,7 @@ def test_a_given_rotor_speed_the_mesh_lines_contradict_is_warned_of():
     with pytest.warns(SpeedWarning, match=r"rotor speed 0\.31 Hz from the given constant rotor speed, but the mesh "
                                           r"lines of every stage put it at 0\.3 Hz .*\(rotor_hz\)"):
         conditioned_record(signal, CASE, combs, rotor_hz=0.31)
+
 
 def test_read_tacho_takes_shaft_and_pulses_from_a_csv_only_when_given(tmp_path):
     signal, _, tacho = record(duration=2.0)

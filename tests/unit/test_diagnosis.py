@@ -583,7 +583,6 @@ def test_evaluate_recovers_an_off_grid_level(case, synthetic_grid, level, quanti
     assert out["verdict"] == result.verdict and len(out["severity_interval"]) == 2
 
 
-
 def test_healthy_is_not_said_at_a_speed_no_other_stage_confirms(case, synthetic_grid):
     """The same healthy record judged at the same speed, once confirmed by every stage's mesh line and once
     with the speed estimate's second stage missing: a comb read where an unconfirmed speed puts it proves no
@@ -601,6 +600,7 @@ def test_healthy_is_not_said_at_a_speed_no_other_stage_confirms(case, synthetic_
     assert not unconfirmed.consistent
     doubted = D.evaluate(Signal(x, FS, quantity.name), case, quantity, unconfirmed, synthetic_grid)
     assert doubted.verdict == "inconclusive" and doubted.reasons[0].startswith("healthy only at an unconfirmed speed")
+
 
 def test_a_fault_beyond_the_grids_deepest_level_is_named_with_that_level_as_its_lower_end(case, synthetic_grid):
     """A crack of 0.9 against the grid's levels up to 0.5: the feature's whole interval lies beyond the grid.

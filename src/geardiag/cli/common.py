@@ -26,7 +26,6 @@ from geardiag.io.profile import check_speed_profile
 from geardiag.params import Case, Fault
 
 
-
 class _Commands(TyperGroup):
     """The commands, with one net under them: a library's input error (:class:`geardiag.errors.ParameterError`,
     :class:`~geardiag.errors.SignalError`) that a command did not turn into its own line ends as the one line
@@ -117,7 +116,6 @@ def fail(message: str, code: int = 2) -> None:
 def _one_line_warning(message, category, filename, lineno, line=None) -> str:
     """A warning as one line, ``warning: CATEGORY: message`` (no source line: the user did not write it)."""
     return f"warning: {category.__name__}: {_CONTROL.sub('?', str(message))}\n"
-
 
 
 def check_workers(workers: int | None, option: str = "--workers") -> None:
@@ -220,7 +218,6 @@ def main(
     warnings.formatwarning = _one_line_warning  # a command's warnings (a cached case moved aside) one line each
 
 
-
 def with_crack(case: Case, level: float | None, faults: Sequence[str] = ()) -> Case:
     """``case`` with ``--crack LEVEL`` (a sun crack) and each ``--fault GEAR:KIND:SEVERITY[:TOOTH]``."""
     try:
@@ -281,7 +278,6 @@ def parse_levels(text: str, option: str) -> tuple[float, ...]:
     if not levels or any(not (0 <= x <= 1) for x in levels):
         fail(f"{option} = {text!r}: must be comma-separated crack levels in [0, 1], e.g. 0,0.1,0.3")
     return levels
-
 
 
 def progress_bar():

@@ -33,6 +33,7 @@ from geardiag.params import Damping
 
 # -- simulate -------------------------------------------------------------------------
 
+
 def with_operation(case, speed_profile: Path | None, wind_speed: float | None, turbulence: float | None):
     """``case`` with ``--speed-profile FILE`` or a wind of ``--wind-speed`` and ``--turbulence`` (not both)."""
     from geardiag.params import Wind
@@ -250,7 +251,6 @@ def study(
         console.print(f"  true crack {level:.0%}{varying}: {d['verdict']}"
                       + ("" if est is None else f", estimated {est:.0%}"))
     console.print(f"report: {result.report}  (total {time.perf_counter() - start:.1f} s)")
-
 
 
 # -- sweep ----------------------------------------------------------------------------

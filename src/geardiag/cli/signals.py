@@ -36,6 +36,7 @@ from geardiag.params import Case
 
 # -- diagnosis and spectra -------------------------------------------------------------
 
+
 def _read_input(path: Path, channel: str | None, fs: float | None):
     from geardiag.errors import SignalError
     from geardiag.io.signals import read_signal

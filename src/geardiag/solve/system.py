@@ -207,7 +207,6 @@ class LinearSystem:
         """The part of the damping that never changes: C + B^T diag(c) B over the bilateral terms."""
         return self.damping(~self.unilateral)
 
-
     def stiffness_at(self, t: float) -> np.ndarray:
         return self.stiffness(term_stiffness(self, t))
 
