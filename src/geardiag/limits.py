@@ -198,17 +198,19 @@ def check_resources(case: Case) -> Estimate:
     if not est.bytes <= MAX_RESULT_BYTES:
         raise _too_large(case, est)
     wind = case.operating.wind
-    if wind is not None and not wind_bytes(wind, sim.duration) <= MAX_RESULT_BYTES:
-        raise _wind_too_large(wind, sim.duration)
+    held = 0.0 if wind is None else wind_bytes(wind, sim.duration)
+    if not held <= MAX_RESULT_BYTES:
+        raise _wind_too_large(wind, sim.duration, held)
     return est
 
 
-def _wind_too_large(wind, duration: float) -> ParameterError:
-    """The error of a wind whose synthesis (:func:`geardiag.operating.rigid.wind_bytes`) exceeds MAX_RESULT_BYTES.
+def _wind_too_large(wind, duration: float, held: float) -> ParameterError:
+    """The error of a wind whose synthesis holds ``held`` bytes (:func:`geardiag.operating.rigid.wind_bytes`), above
+    MAX_RESULT_BYTES.
 
     Its size goes as (the longer of WIND_RECORD and spin_up_s + duration_s) / step_s.
     """
-    held, total = wind_bytes(wind, duration), wind.spin_up + duration
+    total = wind.spin_up + duration
     step = _below(wind.step * held / MAX_RESULT_BYTES, up=True)
     allowed = [f"step_s >= {step:.3g} s"] if step <= 1 else []
     if total > WIND_RECORD and total * MAX_RESULT_BYTES / held > duration:

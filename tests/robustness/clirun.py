@@ -1,5 +1,5 @@
-"""Shared by the robustness tests: the CLI run in-process with its wall time and peak allocation, and the
-one-line-error check."""
+"""Shared by the robustness tests: the CLI run in-process with its wall time and peak allocation, the
+one-line-error check, and a built-in configuration written with text edits."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typer.testing import CliRunner
 
 from geardiag.cli import app
+from geardiag.io.config import load_case, write_case
 
 REFUSAL_S = 5.0
 """A refusal must come within this many seconds of wall time."""
@@ -54,3 +55,15 @@ def assert_refused(run: Run, *fragments: str, seconds: float = REFUSAL_S) -> str
     for fragment in fragments:
         assert fragment in lines[0], (fragment, lines[0])
     return lines[0]
+
+
+def config(tmp_path, edit=(), name="kumar-roy-2022", file="case.toml"):
+    """A built-in configuration written to ``tmp_path / file`` with each (old, new) text edit applied once."""
+    path = tmp_path / file
+    write_case(load_case(name), path)
+    text = path.read_text()
+    for old, new in edit:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    path.write_text(text)
+    return path

@@ -12,7 +12,7 @@ import pytest
 from geardiag.operating import rotor
 from geardiag.params import Wind
 
-from .clirun import assert_refused, cli
+from .clirun import assert_refused, cli, config
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -160,13 +160,7 @@ def test_a_diagnosis_refused_before_its_grid_prints_no_blank_line_first(record):
 def test_a_simulation_that_overflows_ends_as_one_error_line_not_a_traceback(tmp_path):
     """A sun of 1e300 kg m^2 among gears of a few: the integration overflows within its first steps. It is not
     refused before the run (no bound on an inertia is physical enough to state), but it ends as the line."""
-    from geardiag.io.config import load_case, write_case
-
-    path = tmp_path / "big.toml"
-    write_case(load_case(), path)
-    text = path.read_text()
-    sun = text.index("[drivetrain.planetary.sun]")
-    path.write_text(text[:sun] + text[sun:].replace("inertia_kg_m2 = 0.86", "inertia_kg_m2 = 1e300", 1))
+    path = config(tmp_path, [("inertia_kg_m2 = 0.86", "inertia_kg_m2 = 1e300")])  # the sun's, its only 0.86
     run = cli("simulate", "-c", path, "-o", tmp_path / "r.nc", "--duration", "0.05")
     assert run.exit_code == 2 and "Traceback" not in run.stdout + run.stderr
     assert run.stderr.strip().splitlines()[-1].startswith("error: the contact force overflowed"), run.stderr
@@ -176,13 +170,7 @@ def test_a_simulation_that_overflows_ends_as_one_error_line_not_a_traceback(tmp_
 def test_a_stiffness_out_of_scale_is_named_not_taken_for_a_free_motion(tmp_path):
     """A rotor shaft of 1e30 N m/rad beside gears of 1e7: K_mean's diagonal spans 6.7e23, numerically singular;
     the line said "the load has a component along a free rigid-body motion", which no shaft of it has."""
-    from geardiag.io.config import load_case, write_case
-
-    path = tmp_path / "stiff.toml"
-    write_case(load_case(), path)
-    text = path.read_text()
-    assert "stiffness_nm_per_rad = 71900000.0" in text
-    path.write_text(text.replace("stiffness_nm_per_rad = 71900000.0", "stiffness_nm_per_rad = 1e30", 1))
+    path = config(tmp_path, [("stiffness_nm_per_rad = 71900000.0", "stiffness_nm_per_rad = 1e30")])  # the LSS
     line = assert_refused(cli("simulate", "-c", path, "-o", tmp_path / "r.nc", "--duration", "0.05"),
                           "drivetrain", "numerically singular", "out of scale")
     assert "free rigid-body motion" not in line

@@ -16,29 +16,17 @@ from pathlib import Path
 import pytest
 
 from geardiag.errors import ParameterError
-from geardiag.io.config import builtin_names, load_case, read_case, write_case
+from geardiag.io.config import builtin_names, load_case, read_case
 from geardiag.io.profile import check_speed_profile
 from geardiag.limits import MAX_RESULT_BYTES, check_mesh_resolution, check_resources, estimate
 from geardiag.params import Wind
 from geardiag.sweep import read_sweep
 
-from .clirun import assert_refused, cli
+from .clirun import assert_refused, cli, config
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 MAX_LINE = 400
 """Longest error line accepted here [characters]: two terminal lines of text, not a dump."""
-
-
-def config(tmp_path, edit=(), name="kumar-roy-2022", file="case.toml"):
-    """A built-in configuration written to ``tmp_path / file`` with each (old, new) text edit applied once."""
-    path = tmp_path / file
-    write_case(load_case(name), path)
-    text = path.read_text()
-    for old, new in edit:
-        assert old in text, old
-        text = text.replace(old, new, 1)
-    path.write_text(text)
-    return path
 
 
 def profile(tmp_path, rows, file="p.csv"):

@@ -2,12 +2,12 @@
 
 The file has a header row naming at least the columns ``time_s`` [s], ``rotor_speed_hz``
 [Hz] and ``input_torque_nm`` [N m], in any order and case (a spreadsheet's byte-order mark
-is skipped); other columns (SCADA exports carry many) are not read, but a column named twice is
-refused, since which of the two is meant cannot be told. Lines starting with ``#`` are comments. Each error is one line
-naming the file, the row (as numbered in the file, the header being row 1) and column,
-the value and what would be valid: a missing column, a cell that is not a finite number,
-time that does not increase, a negative speed, fewer than two rows, or a file larger than
-``max_bytes`` (checked before it is read). The field is the config key that names the file,
+is skipped); other columns (SCADA exports carry many) are not read, but a column named twice
+is refused, since which of the two is meant cannot be told. Lines starting with ``#`` are
+comments. Each error is one line naming the file, the row (as numbered in the file, the
+header being row 1) and column, the value and what would be valid: a missing column, a cell
+that is not a finite number, time that does not increase, a negative speed, fewer than two
+rows, or a file larger than ``max_bytes`` (checked before it is read). The field is the config key that names the file,
 ``operating.speed_profile``, followed by the file and the row:
 ``operating.speed_profile: neg.csv row 2, rotor_speed_hz = -0.3: must be >= 0 Hz ...``.
 """
